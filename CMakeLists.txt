@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.20)
+project(armplan VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(ARMPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ARMPLAN_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+# problem/ uses Ceres' header-only Jet type (ceres/jet.h, in the system
+# include path with Eigen) as its autodiff scalar; Ceres' library is linked only
+# by adapters/ceres.
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(problem)
+add_subdirectory(ga)
+add_subdirectory(optimizers)
+add_subdirectory(adapters)
+add_subdirectory(app)
+if(ARMPLAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(ARMPLAN_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

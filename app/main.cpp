@@ -1,0 +1,277 @@
+// The armplan command: solve, verify, paper, list.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "adapters/solvers.hpp"
+#include "app/report.hpp"
+#include "optimizers/chain.hpp"
+#include "optimizers/parallel.hpp"
+#include "problem/io/scenario_yaml.hpp"
+
+namespace {
+
+using namespace armplan;
+
+std::map<std::string, std::string> parse_params(const std::vector<std::string>& kv) {
+  std::map<std::string, std::string> out;
+  for (const std::string& s : kv) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--param '" + s + "': expected KEY=VALUE");
+    out[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  return out;
+}
+
+struct SolveArgs {
+  std::string scenario = "paper-free";
+  std::string solver = "ga";
+  std::uint64_t seed = 1;
+  long budget = 0;
+  int threads = 0;
+  std::string out;
+  std::vector<std::string> params;
+};
+
+int cmd_solve(const SolveArgs& a) {
+  const Scenario scenario = resolve_scenario(a.scenario);
+  const Registry& registry = default_registry();
+  parse_chain(a.solver, registry);  // unknown solver: error before any work
+  RunOptions o;
+  o.seed = a.seed;
+  o.budget = a.budget;
+  o.threads = a.threads > 0 ? a.threads : hardware_threads();
+  o.params = parse_params(a.params);
+  OutputDir out(a.out);
+  const TrajectoryProblem problem(scenario);
+  const Result r = run_spec(registry, a.solver, problem, o);
+  if (r.x.empty()) throw std::runtime_error("solver '" + a.solver + "' returned no point");
+  const nlohmann::ordered_json sol = solution_json(problem, a.scenario, a.solver, a.seed, r);
+  out.stage("solution.json", sol.dump(2) + "\n");
+  out.stage("trajectory.csv", trajectory_csv(problem, r.x));
+  out.commit();
+  const Report rep = evaluate_report(problem, r.x);
+  std::cout << "scenario  " << scenario.name << ", solver " << a.solver << ", seed " << a.seed
+            << "\n"
+            << summary_text(problem, rep, r.x) << "status    " << to_string(r.status) << ": "
+            << r.message << "\n"
+            << "evals     fitness " << r.evaluations.fitness << ", gradient "
+            << r.evaluations.gradient << ", constraints " << r.evaluations.constraints
+            << "; wall time " << std::fixed << std::setprecision(3) << r.wall_time_s << " s\n"
+            << "wrote     " << (out.path() / "solution.json").string() << ", "
+            << (out.path() / "trajectory.csv").string() << "\n";
+  return 0;
+}
+
+int cmd_verify(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("solution file '" + path + "' cannot be read");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError("solution file '" + path + "': not valid JSON (" + e.what() + ")");
+  }
+  Scenario scenario;
+  try {
+    if (j.contains("scenario_definition"))
+      scenario = parse_scenario_yaml(j.at("scenario_definition").get<std::string>(),
+                                     path + " (scenario_definition)");
+    else
+      scenario = resolve_scenario(j.at("scenario").get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("solution file '" + path + "': field 'scenario': " + e.what());
+  }
+  const TrajectoryProblem problem(scenario);
+  std::vector<double> x;
+  try {
+    x = j.at("x").get<std::vector<double>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError("solution file '" + path + "': field 'x': " + e.what());
+  }
+  if (static_cast<int>(x.size()) != problem.dimension())
+    throw InputError("solution file '" + path + "': field 'x': expected " +
+                     std::to_string(problem.dimension()) + " genes, got " +
+                     std::to_string(x.size()));
+  const Report rep = evaluate_report(problem, x);
+  std::cout << "scenario  " << scenario.name << "\n" << summary_text(problem, rep, x);
+  // Compare with what the file claims.
+  if (j.contains("metrics") && j["metrics"].contains("fitness")) {
+    const auto& stored = j["metrics"]["fitness"];
+    const double s = stored.is_null() ? INFINITY : stored.get<double>();
+    const double f = rep.criteria.fitness;
+    const bool same = (std::isinf(s) && std::isinf(f)) ||
+                      std::abs(s - f) <= 1e-9 * std::max(1.0, std::abs(f));
+    std::cout << "stored    fitness " << s << (same ? " (matches)" : " (DIFFERS)") << "\n";
+    if (!same) return 1;
+  }
+  return rep.verification.feasible ? 0 : 3;
+}
+
+int cmd_list() {
+  std::cout << "scenarios:\n";
+  for (const std::string& n : builtin_scenarios()) {
+    const Scenario s = *builtin_scenario(n);
+    std::cout << "  " << std::left << std::setw(22) << n << s.description << "\n";
+  }
+  std::cout << "  FILE.yaml             a scenario file (see scenarios/)\n";
+  std::cout << "solvers (chain with '>', e.g. ga>ipopt):\n";
+  for (const auto& l : default_registry().list())
+    std::cout << "  " << std::left << std::setw(22) << l.name << l.description << "\n";
+  return 0;
+}
+
+struct PaperArgs {
+  int seeds = 5;
+  int threads = 0;
+  std::string solvers = "ga";
+  std::string out;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The paper's case study on both built-in scenarios, Table 1 beside armplan's.
+int cmd_paper(const PaperArgs& a) {
+  if (a.seeds < 1) throw InputError("--seeds: must be >= 1, got " + std::to_string(a.seeds));
+  const Registry& registry = default_registry();
+  std::vector<std::string> solvers;
+  std::stringstream ss(a.solvers);
+  for (std::string s; std::getline(ss, s, ',');) {
+    parse_chain(s, registry);
+    solvers.push_back(s);
+  }
+  std::unique_ptr<OutputDir> out;
+  if (!a.out.empty()) out = std::make_unique<OutputDir>(a.out);
+  struct Paper {
+    const char* scenario;
+    double t, q, c, f;
+  };
+  const Paper paper[] = {{"paper-free", 2.76, 1.91, 3.28, 13.14},
+                         {"paper-obstacle", 7.23, 5.78, 3.42, 25.63}};
+  std::ostringstream table;
+  table << "| scenario | source | runs feasible | fitness f | t_T (s) | f_q (rad) | f_c (m) | f_ot | time/run (s) |\n"
+        << "|---|---|---|---|---|---|---|---|---|\n";
+  table << std::fixed << std::setprecision(2);
+  for (const Paper& p : paper) {
+    const TrajectoryProblem problem(*builtin_scenario(p.scenario));
+    table << "| " << p.scenario << " | paper, Table 1 | 1 run | " << p.f << " | " << p.t
+          << " | " << p.q << " | " << p.c << " | 0 | |\n";
+    for (const std::string& solver : solvers) {
+      struct Run {
+        Report rep;
+        Result res;
+      };
+      std::vector<Run> runs;
+      for (int seed = 1; seed <= a.seeds; ++seed) {
+        RunOptions o;
+        o.seed = static_cast<std::uint64_t>(seed);
+        o.threads = a.threads > 0 ? a.threads : hardware_threads();
+        Result r = run_spec(registry, solver, problem, o);
+        runs.push_back({evaluate_report(problem, r.x), std::move(r)});
+        std::cerr << "\r" << p.scenario << " " << solver << ": seed " << seed << "/" << a.seeds
+                  << std::flush;
+      }
+      std::cerr << "\n";
+      std::sort(runs.begin(), runs.end(), [](const Run& x, const Run& y) {
+        return x.rep.criteria.fitness < y.rep.criteria.fitness;
+      });
+      int feasible = 0;
+      std::vector<double> times;
+      for (const Run& r : runs) {
+        feasible += r.rep.verification.feasible;
+        times.push_back(r.res.wall_time_s);
+      }
+      auto row = [&](const char* label, const Run& r) {
+        const Criteria& c = r.rep.criteria;
+        table << "| " << p.scenario << " | armplan " << solver << ", " << label << " | "
+              << feasible << "/" << runs.size() << " | " << c.fitness << " | " << c.t_T
+              << " | " << c.f_q << " | " << c.f_c << " | " << c.f_ot << " | "
+              << std::setprecision(3) << median(times) << std::setprecision(2) << " |\n";
+      };
+      row("best", runs.front());
+      row("median", runs[(runs.size() - 1) / 2]);
+      row("worst", runs.back());
+      if (out) {
+        std::string tag = p.scenario + std::string("_") + solver;
+        std::replace(tag.begin(), tag.end(), '>', '+');
+        std::replace(tag.begin(), tag.end(), ':', '-');
+        const nlohmann::ordered_json sol =
+            solution_json(problem, p.scenario, solver, runs.front().res.x.empty() ? 0 : 0,
+                          runs.front().res);
+        out->stage(tag + "_best.json", sol.dump(2) + "\n");
+        out->stage(tag + "_best.csv", trajectory_csv(problem, runs.front().res.x));
+      }
+    }
+  }
+  std::cout << "Paper case study, " << a.seeds << " seeds per solver (median row: the middle run by fitness)\n\n"
+            << table.str();
+  if (out) {
+    out->stage("paper-table.md", table.str());
+    out->commit();
+    std::cout << "\nwrote " << out->path().string() << "/paper-table.md and the best runs\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"armplan: point-to-point trajectories for planar robot arms, many optimizers"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all");
+
+  SolveArgs sa;
+  auto* solve = app.add_subcommand("solve", "plan one trajectory");
+  solve->add_option("--scenario", sa.scenario, "built-in name or YAML file")->capture_default_str();
+  solve->add_option("--solver", sa.solver, "solver or chain, e.g. ga, ga>ipopt")->capture_default_str();
+  solve->add_option("--seed", sa.seed, "random seed")->capture_default_str();
+  solve->add_option("--budget", sa.budget, "fitness evaluations (default: the solver's own)")
+      ->check(CLI::PositiveNumber);
+  solve->add_option("--threads", sa.threads, "threads for parallel evaluation (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  solve->add_option("--out", sa.out, "output folder")->required();
+  solve->add_option("--param", sa.params, "solver setting KEY=VALUE (repeatable)");
+
+  std::string verify_path;
+  auto* verify = app.add_subcommand("verify", "re-evaluate a saved solution.json");
+  verify->add_option("solution", verify_path, "path to solution.json")->required();
+
+  auto* list = app.add_subcommand("list", "list scenarios and solvers");
+
+  PaperArgs pa;
+  auto* paper = app.add_subcommand("paper", "the paper's case study beside its Table 1");
+  paper->add_option("--seeds", pa.seeds, "seeds per solver")->capture_default_str();
+  paper->add_option("--solvers", pa.solvers, "comma-separated solvers or chains")->capture_default_str();
+  paper->add_option("--threads", pa.threads, "threads (default: all cores)")->check(CLI::PositiveNumber);
+  paper->add_option("--out", pa.out, "folder for the table and the best runs");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    if (*solve) return cmd_solve(sa);
+    if (*verify) return cmd_verify(verify_path);
+    if (*list) return cmd_list();
+    if (*paper) return cmd_paper(pa);
+  } catch (const InputError& e) {
+    std::cerr << "armplan: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "armplan: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,174 @@
+#include "app/report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "problem/io/scenario_yaml.hpp"
+
+namespace armplan {
+
+namespace {
+nlohmann::ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+}  // namespace
+
+Report evaluate_report(const TrajectoryProblem& problem, const std::vector<double>& x) {
+  return {problem.criteria(x.data()), problem.verify(x.data())};
+}
+
+nlohmann::ordered_json result_json(const Result& r, bool with_history) {
+  nlohmann::ordered_json j;
+  j["solver"] = r.solver;
+  j["x"] = r.x;
+  j["f"] = number_or_null(r.f);
+  j["status"] = to_string(r.status);
+  j["message"] = r.message;
+  j["budget"] = r.budget;
+  j["evaluations"] = {{"fitness", r.evaluations.fitness},
+                      {"objective", r.evaluations.objective},
+                      {"gradient", r.evaluations.gradient},
+                      {"constraints", r.evaluations.constraints},
+                      {"jacobian", r.evaluations.jacobian}};
+  j["wall_time_s"] = r.wall_time_s;
+  if (with_history) {
+    nlohmann::ordered_json h = nlohmann::ordered_json::array();
+    for (const HistoryPoint& p : r.history) {
+      nlohmann::ordered_json e = {{"evaluations", p.evaluations}, {"best", number_or_null(p.best)}};
+      if (!std::isnan(p.mean)) e["mean"] = number_or_null(p.mean);
+      h.push_back(e);
+    }
+    j["history"] = h;
+  }
+  return j;
+}
+
+nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std::string& scenario_arg,
+                             const std::string& solver, std::uint64_t seed, const Result& r) {
+  const Report rep = evaluate_report(problem, r.x);
+  nlohmann::ordered_json j = result_json(r, true);
+  j.erase("f");
+  j.erase("solver");
+  nlohmann::ordered_json out;
+  out["scenario"] = scenario_arg;
+  out["solver"] = solver;
+  out["seed"] = seed;
+  out["genes"] = gene_names(problem.scenario());
+  out["x"] = r.x;
+  const Criteria& c = rep.criteria;
+  out["metrics"] = {{"fitness", number_or_null(c.fitness)}, {"f_ot", number_or_null(c.f_ot)},
+                    {"f_q", number_or_null(c.f_q)},         {"f_c", number_or_null(c.f_c)},
+                    {"t_T", c.t_T},                         {"f_f", number_or_null(c.f_f)},
+                    {"collision", c.collision},             {"reachable", c.reachable}};
+  const Verification& v = rep.verification;
+  out["verification"] = {{"samples", v.samples},
+                         {"peak_torque_ratio", number_or_null(v.peak_torque_ratio)},
+                         {"peak_joint", v.peak_joint + 1},
+                         {"min_clearance", number_or_null(v.min_clearance)},
+                         {"feasible", v.feasible}};
+  out["evaluations"] = j["evaluations"];
+  out["status"] = j["status"];
+  out["message"] = j["message"];
+  out["budget"] = j["budget"];
+  out["wall_time_s"] = r.wall_time_s;
+  out["history"] = j["history"];
+  if (!r.stages.empty()) {
+    nlohmann::ordered_json st = nlohmann::ordered_json::array();
+    for (const Result& s : r.stages) st.push_back(result_json(s, false));
+    out["stages"] = st;
+  }
+  out["scenario_definition"] = scenario_to_yaml(problem.scenario());
+  return out;
+}
+
+std::string trajectory_csv(const TrajectoryProblem& problem, const std::vector<double>& x) {
+  const int n = problem.layout().joints;
+  std::ostringstream os;
+  os << "t";
+  for (const char* p : {"q", "qd", "qdd", "tau"})
+    for (int i = 1; i <= n; ++i) os << ',' << p << i;
+  os << ",x,y\n";
+  os << std::setprecision(10);
+  for (const Sample& s : problem.dense_samples(x.data())) {
+    os << s.t;
+    for (const auto* v : {&s.q, &s.qd, &s.qdd, &s.tau})
+      for (double e : *v) os << ',' << e;
+    os << ',' << s.x << ',' << s.y << '\n';
+  }
+  return os.str();
+}
+
+std::string summary_text(const TrajectoryProblem& problem, const Report& rep,
+                         const std::vector<double>& x) {
+  const Criteria& c = rep.criteria;
+  const Verification& v = rep.verification;
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(4);
+  os << "fitness   " << c.fitness << (c.collision ? "  (collision)" : "")
+     << (c.reachable ? "" : "  (final posture out of reach)") << "\n";
+  os << "criteria  f_ot " << c.f_ot << " Nm, f_q " << c.f_q << " rad, f_c " << c.f_c
+     << " m, t_T " << c.t_T << " s\n";
+  os << "verified  " << v.samples << " samples: peak |tau|/tau_max " << v.peak_torque_ratio;
+  if (v.peak_joint >= 0) os << " (joint " << v.peak_joint + 1 << ")";
+  os << ", min clearance ";
+  if (std::isfinite(v.min_clearance))
+    os << v.min_clearance << " m";
+  else
+    os << "n/a (no obstacle)";
+  os << " -> " << (v.feasible ? "feasible" : "INFEASIBLE") << "\n";
+  os << "x         [";
+  os << std::setprecision(6);
+  for (size_t i = 0; i < x.size(); ++i) os << (i ? ", " : "") << x[i];
+  os << "]\n";
+  return os.str();
+}
+
+OutputDir::OutputDir(const std::filesystem::path& dir) : dir_(dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (dir.empty()) throw InputError("--out: an output folder is required");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError("--out '" + dir.string() + "': exists and is not a folder");
+  if (!fs::exists(dir, ec)) {
+    if (!fs::create_directories(dir, ec) || ec)
+      throw InputError("--out '" + dir.string() + "': cannot create the folder (" +
+                       ec.message() + ")");
+    created_ = true;
+  }
+  const fs::path probe = dir / ".armplan-write-probe";
+  {
+    std::ofstream f(probe);
+    if (!f || !(f << "x") || !(f.flush())) {
+      if (created_) fs::remove(dir, ec);
+      throw InputError("--out '" + dir.string() + "': the folder is not writable");
+    }
+  }
+  fs::remove(probe, ec);
+}
+
+void OutputDir::stage(const std::string& name, const std::string& content) {
+  const std::filesystem::path tmp = dir_ / ("." + name + ".tmp");
+  std::ofstream f(tmp, std::ios::binary);
+  f << content;
+  f.close();
+  if (!f) throw InputError("--out '" + dir_.string() + "': cannot write " + name);
+  staged_.push_back(name);
+}
+
+void OutputDir::commit() {
+  for (const std::string& name : staged_)
+    std::filesystem::rename(dir_ / ("." + name + ".tmp"), dir_ / name);
+  staged_.clear();
+  committed_ = true;
+}
+
+OutputDir::~OutputDir() {
+  std::error_code ec;
+  for (const std::string& name : staged_) std::filesystem::remove(dir_ / ("." + name + ".tmp"), ec);
+  if (created_ && !committed_) std::filesystem::remove(dir_, ec);  // only if empty
+}
+
+}  // namespace armplan

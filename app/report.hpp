@@ -1,0 +1,46 @@
+// What `armplan` writes and prints: solution.json, trajectory.csv and the
+// summary, and their reading back for `armplan verify`.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+#include "optimizers/optimizer.hpp"
+#include "problem/trajectory_problem.hpp"
+
+namespace armplan {
+
+struct Report {
+  Criteria criteria;
+  Verification verification;
+};
+Report evaluate_report(const TrajectoryProblem& problem, const std::vector<double>& x);
+
+nlohmann::ordered_json result_json(const Result& r, bool with_history);
+nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std::string& scenario_arg,
+                             const std::string& solver, std::uint64_t seed, const Result& r);
+std::string trajectory_csv(const TrajectoryProblem& problem, const std::vector<double>& x);
+std::string summary_text(const TrajectoryProblem& problem, const Report& rep,
+                         const std::vector<double>& x);
+
+// An output folder that is checked before any work: created if missing (and
+// removed again if nothing was committed), probed for writing. Files are
+// staged as hidden temporaries and renamed into place together by commit(),
+// so a failed run leaves no partial output.
+class OutputDir {
+ public:
+  explicit OutputDir(const std::filesystem::path& dir);  // throws InputError
+  ~OutputDir();
+  void stage(const std::string& name, const std::string& content);
+  void commit();
+  const std::filesystem::path& path() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  bool created_ = false, committed_ = false;
+  std::vector<std::string> staged_;
+};
+
+}  // namespace armplan

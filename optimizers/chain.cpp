@@ -1,0 +1,113 @@
+#include "optimizers/chain.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "problem/scenario.hpp"
+
+namespace armplan {
+
+std::vector<StageSpec> parse_chain(const std::string& spec, const Registry& registry) {
+  std::vector<StageSpec> stages;
+  size_t start = 0;
+  while (true) {
+    const size_t end = spec.find('>', start);
+    std::string part = spec.substr(start, end == std::string::npos ? std::string::npos
+                                                                    : end - start);
+    if (part.empty()) throw InputError("--solver '" + spec + "': empty stage in the chain");
+    StageSpec s;
+    const size_t colon = part.rfind(':');
+    if (colon != std::string::npos && colon + 1 < part.size() &&
+        std::all_of(part.begin() + colon + 1, part.end(), ::isdigit)) {
+      const std::string digits = part.substr(colon + 1);
+      s.budget = digits.size() > 12 ? -1 : std::stol(digits);
+      if (s.budget < 1)
+        throw InputError("--solver '" + spec + "': stage budget must be >= 1, got '" +
+                         digits + "'");
+      part = part.substr(0, colon);
+    }
+    s.solver = part;
+    registry.create(s.solver);  // throws, listing the valid names
+    stages.push_back(s);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return stages;
+}
+
+Result run_spec(const Registry& registry, const std::string& spec, const Problem& problem,
+                const RunOptions& options) {
+  const std::vector<StageSpec> stages = parse_chain(spec, registry);
+  std::vector<std::unique_ptr<Optimizer>> solvers;
+  for (const StageSpec& s : stages) solvers.push_back(registry.create(s.solver));
+  if (stages.size() == 1) {
+    RunOptions o = options;
+    if (stages[0].budget > 0) o.budget = stages[0].budget;
+    return solvers[0]->minimize(problem, o);
+  }
+
+  // Budgets.
+  std::vector<long> budget(stages.size());
+  long explicit_sum = 0;
+  int open_local = 0, open_global = 0;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    budget[k] = stages[k].budget;
+    explicit_sum += budget[k];
+    if (budget[k] == 0) (solvers[k]->is_local() ? open_local : open_global)++;
+  }
+  if (options.budget > 0 && open_local + open_global > 0) {
+    const long rest = options.budget - explicit_sum;
+    if (rest < open_local + open_global)
+      throw InputError("--budget " + std::to_string(options.budget) +
+                       " leaves too little for the stages without a budget of '" + spec + "'");
+    const long local_total = open_global == 0 ? rest : (open_local ? rest / 10 : 0);
+    const long global_total = rest - local_total;
+    for (size_t k = 0; k < stages.size(); ++k)
+      if (budget[k] == 0)
+        budget[k] = solvers[k]->is_local() ? std::max(1L, local_total / open_local)
+                                           : std::max(1L, global_total / open_global);
+  }
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Result chain;
+  chain.solver = spec;
+  chain.x = options.x0 ? *options.x0 : std::vector<double>{};
+  std::vector<double> start = chain.x;
+  long offset = 0;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    RunOptions o = options;
+    o.budget = budget[k];
+    o.seed = options.seed + 1000003ULL * k;  // distinct, reproducible streams
+    if (!start.empty()) o.x0 = start;
+    Result r = solvers[k]->minimize(problem, o);
+    r.solver = stages[k].solver;
+    for (const HistoryPoint& h : r.history) {
+      HistoryPoint p = h;
+      p.evaluations += offset;
+      p.best = std::min(p.best, chain.f);
+      chain.history.push_back(p);
+    }
+    offset += r.history.empty() ? r.budget : r.history.back().evaluations;
+    chain.evaluations = chain.evaluations + r.evaluations;
+    chain.budget += r.budget;
+    if (r.f < chain.f || chain.x.empty()) {
+      chain.f = r.f;
+      chain.x = r.x;
+    }
+    if (!r.x.empty()) start = r.x;
+    // Stage k+1 starts from this stage's best; a refiner that got worse hands
+    // on the chain's best instead.
+    if (std::isfinite(chain.f) && !(r.f <= chain.f)) start = chain.x;
+    chain.candidates = r.candidates;
+    chain.status = r.status;
+    chain.message = "stage " + std::to_string(k + 1) + " (" + r.solver + "): " + r.message;
+    chain.stages.push_back(std::move(r));
+  }
+  if (!std::isfinite(chain.f)) chain.status = Status::infeasible;
+  chain.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return chain;
+}
+
+}  // namespace armplan

@@ -1,0 +1,15 @@
+# armplan::problem: the problem defined once (Eigen and Ceres' header-only Jet).
+add_library(armplan_problem
+  robot.cpp
+  trajectory.cpp
+  scenario.cpp
+  trajectory_problem.cpp)
+add_library(armplan::problem ALIAS armplan_problem)
+target_include_directories(armplan_problem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen)
+target_compile_features(armplan_problem PUBLIC cxx_std_20)
+
+# armplan::problem_io: scenario files (yaml-cpp), kept out of the core.
+add_library(armplan_problem_io io/scenario_yaml.cpp)
+add_library(armplan::problem_io ALIAS armplan_problem_io)
+target_link_libraries(armplan_problem_io PUBLIC armplan::problem PRIVATE yaml-cpp)

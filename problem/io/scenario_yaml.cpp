@@ -1,0 +1,354 @@
+#include "problem/io/scenario_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+namespace armplan {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+class Reader {
+ public:
+  explicit Reader(std::string where) : where_(std::move(where)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw InputError(where_ + ": field '" + field + "': " + what);
+  }
+
+  static std::string show(const YAML::Node& n) {
+    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsSequence()) return "a list";
+    if (n.IsMap()) return "a map";
+    return "nothing";
+  }
+
+  // Fails on any key of `map` not in `allowed`.
+  void only(const YAML::Node& map, const std::string& field,
+            std::initializer_list<const char*> allowed) const {
+    if (!map.IsMap()) fail(field.empty() ? "(top level)" : field, "expected a map, got " + show(map));
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      if (!ok.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(join(field, key), "unknown field (expected one of: " + list + ")");
+      }
+    }
+  }
+
+  static std::string join(const std::string& a, const std::string& b) {
+    return a.empty() ? b : a + "." + b;
+  }
+
+  YAML::Node required(const YAML::Node& map, const std::string& field,
+                      const std::string& key) const {
+    const YAML::Node n = map[key];
+    if (!n) fail(join(field, key), "missing");
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "expected a number, got " + show(n));
+    const std::string s = n.Scalar();
+    if (auto v = parse_number(s)) return *v;
+    fail(field, "expected a number, got '" + s + "'");
+  }
+
+  int integer(const YAML::Node& n, const std::string& field) const {
+    const double v = number(n, field);
+    if (v != std::floor(v) || std::abs(v) > 1e9)
+      fail(field, "expected a whole number, got " + n.Scalar());
+    return static_cast<int>(v);
+  }
+
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, "expected a string, got " + show(n));
+    return n.Scalar();
+  }
+
+  std::vector<double> numbers(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence()) fail(field, "expected a list of numbers, got " + show(n));
+    std::vector<double> v;
+    for (size_t i = 0; i < n.size(); ++i)
+      v.push_back(number(n[i], field + "[" + std::to_string(i) + "]"));
+    return v;
+  }
+
+  std::vector<double> fixed(const YAML::Node& n, const std::string& field, size_t count) const {
+    auto v = numbers(n, field);
+    if (v.size() != count)
+      fail(field, "expected " + std::to_string(count) + " numbers, got " +
+                      std::to_string(v.size()));
+    return v;
+  }
+
+  Elbow elbow(const YAML::Node& n, const std::string& field) const {
+    const std::string s = text(n, field);
+    if (s == "positive") return Elbow::positive;
+    if (s == "negative") return Elbow::negative;
+    fail(field, "expected 'positive' or 'negative' (the sign of the elbow angle q2), got '" +
+                    s + "'");
+  }
+
+  Interval interval(const YAML::Node& n, const std::string& field) const {
+    auto v = fixed(n, field, 2);
+    return {v[0], v[1]};
+  }
+
+  // A decimal number, or a multiple of pi: "pi", "-pi", "pi/4", "2*pi", "-3*pi/4".
+  static std::optional<double> parse_number(std::string s) {
+    auto trim = [](std::string& t) {
+      t.erase(0, t.find_first_not_of(" \t"));
+      t.erase(t.find_last_not_of(" \t") + 1);
+    };
+    trim(s);
+    if (s.empty()) return std::nullopt;
+    const auto pos = s.find("pi");
+    if (pos == std::string::npos) {
+      size_t used = 0;
+      try {
+        const double v = std::stod(s, &used);
+        if (used != s.size()) return std::nullopt;
+        return v;
+      } catch (...) {
+        return std::nullopt;
+      }
+    }
+    std::string pre = s.substr(0, pos), post = s.substr(pos + 2);
+    trim(pre);
+    trim(post);
+    double factor = 1.0;
+    if (pre == "-") {
+      factor = -1.0;
+    } else if (pre == "+" || pre.empty()) {
+    } else if (pre.back() == '*') {
+      pre.pop_back();
+      auto f = parse_number(pre);
+      if (!f) return std::nullopt;
+      factor = *f;
+    } else {
+      return std::nullopt;
+    }
+    if (!post.empty()) {
+      if (post[0] != '/') return std::nullopt;
+      auto dv = parse_number(post.substr(1));
+      if (!dv || *dv == 0) return std::nullopt;
+      factor /= *dv;
+    }
+    return factor * kPi;
+  }
+
+ private:
+  std::string where_;
+};
+
+}  // namespace
+
+Scenario parse_scenario_yaml(const std::string& text, const std::string& where) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + ": malformed YAML at line " + std::to_string(e.mark.line + 1) +
+                     ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  Reader rd(where);
+  if (!root || root.IsNull()) throw InputError(where + ": the file is empty");
+  rd.only(root, "", {"name", "description", "robot", "start", "goal", "via_points",
+                     "obstacles", "weights", "bounds", "samples_per_segment",
+                     "verification", "smooth"});
+  Scenario s = *builtin_scenario("paper-free");  // defaults of formulation.md
+  s.description.clear();
+  s.name = rd.text(rd.required(root, "", "name"), "name");
+  if (root["description"]) s.description = rd.text(root["description"], "description");
+
+  const YAML::Node robot = rd.required(root, "", "robot");
+  rd.only(robot, "robot", {"lengths", "masses", "torque_limits", "gravity"});
+  s.robot.lengths = rd.numbers(rd.required(robot, "robot", "lengths"), "robot.lengths");
+  s.robot.masses = rd.numbers(rd.required(robot, "robot", "masses"), "robot.masses");
+  s.robot.torque_limits =
+      rd.numbers(rd.required(robot, "robot", "torque_limits"), "robot.torque_limits");
+  if (robot["gravity"]) s.robot.gravity = rd.number(robot["gravity"], "robot.gravity");
+
+  const YAML::Node start = rd.required(root, "", "start");
+  rd.only(start, "start", {"position", "orientation_deg", "elbow", "joints_deg"});
+  s.start = PoseSpec{};
+  if (start["joints_deg"]) {
+    if (start["position"] || start["orientation_deg"] || start["elbow"])
+      rd.fail("start", "give either joints_deg or position/orientation_deg/elbow, not both");
+    for (double v : rd.numbers(start["joints_deg"], "start.joints_deg"))
+      s.start.joints.push_back(v * kDeg);
+  } else {
+    const auto p = rd.fixed(rd.required(start, "start", "position"), "start.position", 2);
+    s.start.x = p[0];
+    s.start.y = p[1];
+    if (s.robot.lengths.size() >= 3)
+      s.start.orientation =
+          rd.number(rd.required(start, "start", "orientation_deg"), "start.orientation_deg") *
+          kDeg;
+    else if (start["orientation_deg"])
+      rd.fail("start.orientation_deg", "a 2-link arm has no free orientation");
+    s.start.elbow = rd.elbow(rd.required(start, "start", "elbow"), "start.elbow");
+  }
+
+  const YAML::Node goal = rd.required(root, "", "goal");
+  rd.only(goal, "goal", {"position", "elbow"});
+  const auto g = rd.fixed(rd.required(goal, "goal", "position"), "goal.position", 2);
+  s.goal_x = g[0];
+  s.goal_y = g[1];
+  s.goal_elbow = rd.elbow(rd.required(goal, "goal", "elbow"), "goal.elbow");
+
+  if (root["via_points"]) s.via_points = rd.integer(root["via_points"], "via_points");
+  s.obstacles.clear();
+  if (const YAML::Node obs = root["obstacles"]) {
+    if (!obs.IsSequence() && !obs.IsNull())
+      rd.fail("obstacles", "expected a list of circles, got " + Reader::show(obs));
+    for (size_t i = 0; obs.IsSequence() && i < obs.size(); ++i) {
+      const std::string f = "obstacles[" + std::to_string(i) + "]";
+      rd.only(obs[i], f, {"center", "radius"});
+      const auto c = rd.fixed(rd.required(obs[i], f, "center"), f + ".center", 2);
+      s.obstacles.push_back({c[0], c[1], rd.number(rd.required(obs[i], f, "radius"),
+                                                   f + ".radius")});
+    }
+  }
+  if (root["weights"]) {
+    const auto w = rd.fixed(root["weights"], "weights", 4);
+    for (int i = 0; i < 4; ++i) s.weights[i] = w[i];
+  }
+  if (const YAML::Node b = root["bounds"]) {
+    rd.only(b, "bounds", {"via_angle", "final_orientation", "via_velocity", "segment_time"});
+    if (b["via_angle"]) s.via_angle = rd.interval(b["via_angle"], "bounds.via_angle");
+    if (b["final_orientation"])
+      s.redundancy = rd.interval(b["final_orientation"], "bounds.final_orientation");
+    if (b["via_velocity"]) s.via_velocity = rd.interval(b["via_velocity"], "bounds.via_velocity");
+    if (b["segment_time"]) s.segment_time = rd.interval(b["segment_time"], "bounds.segment_time");
+  }
+  if (root["samples_per_segment"])
+    s.samples_per_segment = rd.integer(root["samples_per_segment"], "samples_per_segment");
+  if (const YAML::Node v = root["verification"]) {
+    rd.only(v, "verification", {"samples_per_segment", "torque_tolerance", "clearance_tolerance"});
+    if (v["samples_per_segment"])
+      s.verify_samples_per_segment =
+          rd.integer(v["samples_per_segment"], "verification.samples_per_segment");
+    if (v["torque_tolerance"])
+      s.torque_tolerance = rd.number(v["torque_tolerance"], "verification.torque_tolerance");
+    if (v["clearance_tolerance"])
+      s.clearance_tolerance =
+          rd.number(v["clearance_tolerance"], "verification.clearance_tolerance");
+  }
+  if (const YAML::Node sm = root["smooth"]) {
+    rd.only(sm, "smooth", {"clearance_margin", "torque_margin", "smoothing"});
+    if (sm["clearance_margin"])
+      s.clearance_margin = rd.number(sm["clearance_margin"], "smooth.clearance_margin");
+    if (sm["torque_margin"]) s.torque_margin = rd.number(sm["torque_margin"], "smooth.torque_margin");
+    if (sm["smoothing"]) s.smoothing = rd.number(sm["smoothing"], "smooth.smoothing");
+  }
+  validate(s, where);
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("scenario file '" + path + "' does not exist or is not a file");
+  std::ifstream in(path);
+  if (!in) throw InputError("scenario file '" + path + "' cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scenario_yaml(ss.str(), path);
+}
+
+Scenario resolve_scenario(const std::string& name_or_path) {
+  if (auto s = builtin_scenario(name_or_path)) return *s;
+  std::error_code ec;
+  if (!std::filesystem::exists(name_or_path, ec)) {
+    std::string names;
+    for (const auto& n : builtin_scenarios()) names += (names.empty() ? "" : ", ") + n;
+    throw InputError("scenario '" + name_or_path +
+                     "' is neither a built-in scenario (" + names + ") nor an existing file");
+  }
+  return load_scenario_file(name_or_path);
+}
+
+std::string scenario_to_yaml(const Scenario& s) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  auto seq = [&](const std::vector<double>& v) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (double x : v) out << x;
+    out << YAML::EndSeq;
+  };
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  if (!s.description.empty()) out << YAML::Key << "description" << YAML::Value << s.description;
+  out << YAML::Key << "robot" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "lengths" << YAML::Value;
+  seq(s.robot.lengths);
+  out << YAML::Key << "masses" << YAML::Value;
+  seq(s.robot.masses);
+  out << YAML::Key << "torque_limits" << YAML::Value;
+  seq(s.robot.torque_limits);
+  out << YAML::Key << "gravity" << YAML::Value << s.robot.gravity << YAML::EndMap;
+  out << YAML::Key << "start" << YAML::Value << YAML::BeginMap;
+  if (!s.start.joints.empty()) {
+    std::vector<double> deg;
+    for (double q : s.start.joints) deg.push_back(q / kDeg);
+    out << YAML::Key << "joints_deg" << YAML::Value;
+    seq(deg);
+  } else {
+    out << YAML::Key << "position" << YAML::Value;
+    seq({s.start.x, s.start.y});
+    if (s.robot.dof() >= 3)
+      out << YAML::Key << "orientation_deg" << YAML::Value << s.start.orientation / kDeg;
+    out << YAML::Key << "elbow" << YAML::Value << to_string(s.start.elbow);
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "goal" << YAML::Value << YAML::BeginMap << YAML::Key << "position"
+      << YAML::Value;
+  seq({s.goal_x, s.goal_y});
+  out << YAML::Key << "elbow" << YAML::Value << to_string(s.goal_elbow) << YAML::EndMap;
+  out << YAML::Key << "via_points" << YAML::Value << s.via_points;
+  out << YAML::Key << "obstacles" << YAML::Value << YAML::BeginSeq;
+  for (const Circle& c : s.obstacles) {
+    out << YAML::BeginMap << YAML::Key << "center" << YAML::Value;
+    seq({c.x, c.y});
+    out << YAML::Key << "radius" << YAML::Value << c.radius << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "weights" << YAML::Value;
+  seq({s.weights[0], s.weights[1], s.weights[2], s.weights[3]});
+  out << YAML::Key << "bounds" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "via_angle" << YAML::Value;
+  seq({s.via_angle.lower, s.via_angle.upper});
+  out << YAML::Key << "final_orientation" << YAML::Value;
+  seq({s.redundancy.lower, s.redundancy.upper});
+  out << YAML::Key << "via_velocity" << YAML::Value;
+  seq({s.via_velocity.lower, s.via_velocity.upper});
+  out << YAML::Key << "segment_time" << YAML::Value;
+  seq({s.segment_time.lower, s.segment_time.upper});
+  out << YAML::EndMap;
+  out << YAML::Key << "samples_per_segment" << YAML::Value << s.samples_per_segment;
+  out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "samples_per_segment" << YAML::Value << s.verify_samples_per_segment;
+  out << YAML::Key << "torque_tolerance" << YAML::Value << s.torque_tolerance;
+  out << YAML::Key << "clearance_tolerance" << YAML::Value << s.clearance_tolerance;
+  out << YAML::EndMap;
+  out << YAML::Key << "smooth" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "clearance_margin" << YAML::Value << s.clearance_margin;
+  out << YAML::Key << "torque_margin" << YAML::Value << s.torque_margin;
+  out << YAML::Key << "smoothing" << YAML::Value << s.smoothing;
+  out << YAML::EndMap << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace armplan

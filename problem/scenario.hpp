@@ -1,0 +1,94 @@
+// A scenario: the robot, the task, the obstacles and every setting of the
+// criteria, the smooth form and the verification. Defaults are those of
+// formulation.md; the paper's two case studies are built in.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "problem/robot.hpp"
+
+namespace armplan {
+
+// Invalid user input (a scenario field, a command-line value, a file). The
+// message names the field and the offending value.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Circle {
+  double x = 0, y = 0, radius = 0;
+};
+
+struct Interval {
+  double lower = 0, upper = 0;
+};
+
+// A configuration given as a task-space pose (solved by IK) or as joint angles.
+struct PoseSpec {
+  std::vector<double> joints;  // if non-empty: relative joint angles [rad]
+  double x = 0, y = 0;         // end-effector position [m]
+  double orientation = 0;      // phi_n [rad] (n >= 3)
+  Elbow elbow = Elbow::positive;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  Robot robot;
+  PoseSpec start;
+  double goal_x = 0, goal_y = 0;
+  Elbow goal_elbow = Elbow::positive;
+  int via_points = 1;
+  std::vector<Circle> obstacles;
+  double weights[4] = {1, 2, 2, 1};  // beta_1..beta_4 (eq. 26)
+
+  // Gene bounds (eqs. 34-37).
+  Interval via_angle;           // each via joint angle
+  Interval via_velocity;        // each via joint velocity
+  Interval segment_time;        // each segment duration
+  Interval redundancy;          // final orientation q_g (and free proximal joints)
+
+  int samples_per_segment = 50;    // b = samples * (m_p + 1) - m_p
+  int verify_samples_per_segment = 2000;
+  double torque_tolerance = 1e-3;  // feasible: peak |tau|/tau_max <= 1 + this
+  double clearance_tolerance = 0;  // feasible: min clearance >= this [m]
+
+  // Smooth constrained form (for gradient solvers).
+  double clearance_margin = 0.02;  // clearance >= radius + margin [m]
+  double torque_margin = 0.0;      // |tau| <= (1 - margin) tau_max
+  double smoothing = 1e-4;         // |d| ~ sqrt(d^2 + s^2) - s
+
+  // Derived by validate(): the start configuration in joint space.
+  std::vector<double> start_joints;
+};
+
+// Checks every field and resolves the start configuration; throws InputError
+// naming `where` (a file name or "built-in"), the field and the value.
+void validate(Scenario& s, const std::string& where);
+
+// Layout of the decision vector (paper eq. 25, generalised): via angles
+// (n m_p, via point major), redundancy (n - 2), via velocities (n m_p),
+// segment times (m_p + 1). For the case study:
+// [q1, q2, q3, qg, q1', q2', q3', t1, t2].
+struct Layout {
+  int joints = 0, via_points = 0;
+  int angles() const { return 0; }
+  int redundancy() const { return joints * via_points; }
+  int velocities() const { return redundancy() + redundancy_count(joints); }
+  int times() const { return velocities() + joints * via_points; }
+  int dimension() const { return times() + via_points + 1; }
+};
+Layout layout_of(const Scenario& s);
+std::vector<double> lower_bounds(const Scenario& s);
+std::vector<double> upper_bounds(const Scenario& s);
+std::vector<std::string> gene_names(const Scenario& s);
+
+// The built-in scenarios: "paper-free" and "paper-obstacle" (section 6).
+std::vector<std::string> builtin_scenarios();
+std::optional<Scenario> builtin_scenario(const std::string& name);
+
+}  // namespace armplan

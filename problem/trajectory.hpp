@@ -1,0 +1,55 @@
+// Joint-space trajectory through via points (formulation.md, "Trajectory in
+// joint space"): quartics from the start through the m_p via points, then one
+// quintic to the final point; m_p = 0 gives a single quintic. Velocity and
+// acceleration are zero at the start and final points; acceleration is
+// continuous at every via point.
+#pragma once
+
+#include <array>
+#include <vector>
+
+namespace armplan {
+
+// a0..a4 of a quartic with position p0, velocity v0 and acceleration acc0 at
+// t = 0 and position p1, velocity v1 at t = T.
+template <typename T>
+std::array<T, 5> quartic_coefficients(const T& p0, const T& v0, const T& acc0,
+                                      const T& p1, const T& v1, const T& duration);
+
+// b0..b5 of a quintic with position, velocity and acceleration given at both ends.
+template <typename T>
+std::array<T, 6> quintic_coefficients(const T& p0, const T& v0, const T& acc0,
+                                      const T& p1, const T& v1, const T& acc1,
+                                      const T& duration);
+
+template <typename T>
+class Trajectory {
+ public:
+  // q_start, q_final: n values; q_via, qd_via: m_p * n values (via point
+  // major); durations: m_p + 1 values, all > 0.
+  Trajectory(int joints, int via_points, const T* q_start, const T* q_via,
+             const T* qd_via, const T* q_final, const T* durations);
+
+  int joints() const { return joints_; }
+  int segments() const { return static_cast<int>(durations_.size()); }
+  const T& duration(int segment) const { return durations_[segment]; }
+  T total_duration() const;
+
+  // Position, velocity, acceleration of every joint at local time t of a
+  // segment (any of the outputs may be null).
+  void evaluate(int segment, const T& t, T* q, T* qd, T* qdd) const;
+  // The same at global time t in [0, total_duration()] (clamped).
+  void evaluate_at(const T& t, T* q, T* qd, T* qdd) const;
+
+  // Coefficients c0..c5 of joint j on a segment (a quartic has c5 = 0).
+  const std::array<T, 6>& coefficients(int segment, int joint) const {
+    return coeffs_[segment * joints_ + joint];
+  }
+
+ private:
+  int joints_;
+  std::vector<T> durations_;
+  std::vector<std::array<T, 6>> coeffs_;  // [segment][joint]
+};
+
+}  // namespace armplan

@@ -1,0 +1,91 @@
+// The paper's trajectory-planning problem for one scenario, written once:
+// decoding of the chromosome, the criteria and fitness of section 5, the
+// smooth constrained form for gradient solvers, and dense verification.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "problem/problem.hpp"
+#include "problem/scenario.hpp"
+#include "problem/trajectory.hpp"
+
+namespace armplan {
+
+// The exact criteria of formulation.md on the b criteria samples.
+struct Criteria {
+  double f_ot = 0;   // excess torque
+  double f_q = 0;    // joint travel [rad]
+  double f_c = 0;    // end-effector path length (chords) [m]
+  double t_T = 0;    // total time [s]
+  double f_f = 0;    // weighted sum (eq. 26)
+  bool collision = false;
+  bool reachable = true;  // final posture within reach for this q_g
+  double fitness = std::numeric_limits<double>::infinity();  // f = f_f / f_ob
+};
+
+// The same trajectory resampled densely.
+struct Verification {
+  int samples = 0;
+  double peak_torque_ratio = std::numeric_limits<double>::infinity();  // max |tau|/tau_max
+  int peak_joint = -1;                                // 0-based joint of the peak
+  double min_clearance = std::numeric_limits<double>::infinity();  // +inf: no obstacle
+  bool reachable = false;
+  bool feasible = false;
+};
+
+// One dense sample, for trajectory.csv and plots.
+struct Sample {
+  double t = 0;
+  std::vector<double> q, qd, qdd, tau;
+  double x = 0, y = 0;
+};
+
+// The decoded chromosome.
+struct Plan {
+  bool reachable = false;
+  double elbow_cosine = 0;  // |.| <= 1 iff the final posture is reachable
+  std::vector<double> q_start, q_final, q_via, qd_via, durations;
+  std::optional<Trajectory<double>> trajectory;  // set iff reachable
+};
+
+class TrajectoryProblem final : public Problem {
+ public:
+  // `scenario` must have passed validate().
+  explicit TrajectoryProblem(Scenario scenario);
+
+  std::string name() const override { return scenario_.name; }
+  int dimension() const override { return layout_.dimension(); }
+  const std::vector<double>& lower() const override { return lower_; }
+  const std::vector<double>& upper() const override { return upper_; }
+  // Torque: n per sample; clearance: links x obstacles per sample; reach: 1.
+  int num_constraints() const override;
+
+  const Scenario& scenario() const { return scenario_; }
+  const Layout& layout() const { return layout_; }
+  // Number of criteria samples b = S (m_p + 1) - m_p.
+  int criteria_samples() const;
+
+  // Uncounted evaluations for reporting.
+  Criteria criteria(const double* x) const;
+  Verification verify(const double* x) const;
+  Plan plan(const double* x) const;
+  std::vector<Sample> dense_samples(const double* x) const;  // verification grid
+
+ protected:
+  double evaluate_fitness(const double* x) const override;
+  void evaluate_smooth(const double* x, double* objective, double* gradient,
+                       double* constraints, double* jacobian) const override;
+
+ private:
+  template <typename T>
+  void smooth_value(const T* x, T* objective, T* constraints) const;
+
+  Scenario scenario_;
+  Layout layout_;
+  std::vector<double> lower_, upper_;
+};
+
+}  // namespace armplan
