@@ -259,7 +259,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "armplan: error: " << e.what() << "\n";
+    return 2;
   }
   try {
     if (*solve) return cmd_solve(sa);

@@ -27,7 +27,9 @@ std::array<T, 6> quintic_coefficients(const T& p0, const T& v0, const T& acc0,
           (20.0 * D - (8.0 * v1 + 12.0 * v0) * d - (3.0 * acc0 - acc1) * d2) / (2.0 * d3),
           (-30.0 * D + (14.0 * v1 + 16.0 * v0) * d + (3.0 * acc0 - 2.0 * acc1) * d2) /
               (2.0 * d4),
-          (12.0 * D - 6.0 * (v1 + v0) * d - (acc1 - acc0) * d2) / (2.0 * d5)};
+          // formulation.md prints -(acc1 - acc0) T^2 here; the boundary
+          // conditions need -(acc0 - acc1) T^2 (as in Craig's textbook form).
+          (12.0 * D - 6.0 * (v1 + v0) * d - (acc0 - acc1) * d2) / (2.0 * d5)};
 }
 
 template <typename T>

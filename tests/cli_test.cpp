@@ -1,0 +1,149 @@
+// The armplan command end to end: a solve writes both files with the fields
+// of the issue, verify reproduces them, and every bad input gives one error
+// line, a non-zero exit and no output files.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CmdRun {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+CmdRun armplan(const std::string& args) {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path o = dir / ("o" + std::to_string(counter)), e = dir / ("e" + std::to_string(counter));
+  ++counter;
+  const std::string cmd = std::string(ARMPLAN_EXE) + " " + args + " >" + o.string() + " 2>" + e.string();
+  const int status = std::system(cmd.c_str());
+  return {WEXITSTATUS(status), slurp(o), slurp(e)};
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+void expect_clean_error(const CmdRun& r, const std::string& needle, const fs::path& out) {
+  EXPECT_NE(r.code, 0) << needle;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "partial output left in " << out;
+}
+
+}  // namespace
+
+TEST(Cli, SolveWritesSolutionAndTrajectory) {
+  const fs::path out = fresh("solve");
+  const CmdRun r = armplan("solve --scenario paper-free --solver ga --seed 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(out / "solution.json"));
+  EXPECT_EQ(j["scenario"], "paper-free");
+  EXPECT_EQ(j["solver"], "ga");
+  EXPECT_EQ(j["seed"], 1);
+  ASSERT_EQ(j["x"].size(), 9u);
+  for (const char* k : {"fitness", "f_ot", "f_q", "f_c", "t_T", "collision"})
+    EXPECT_TRUE(j["metrics"].contains(k)) << k;
+  for (const char* k : {"samples", "peak_torque_ratio", "min_clearance", "feasible"})
+    EXPECT_TRUE(j["verification"].contains(k)) << k;
+  EXPECT_EQ(j["evaluations"]["fitness"], 16200);
+  EXPECT_EQ(j["evaluations"]["gradient"], 0);
+  EXPECT_EQ(j["history"].size(), 81u);
+  EXPECT_TRUE(j["wall_time_s"].is_number());
+  // f = 1 f_ot + 2 f_q + 2 f_c + 1 t_T (no obstacle)
+  const auto& m = j["metrics"];
+  EXPECT_NEAR(m["fitness"].get<double>(),
+              m["f_ot"].get<double>() + 2 * m["f_q"].get<double>() + 2 * m["f_c"].get<double>() +
+                  m["t_T"].get<double>(),
+              1e-9);
+  // trajectory.csv: header and one row per verification sample
+  std::ifstream csv(out / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "t,q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3,tau1,tau2,tau3,x,y");
+  int rows = 0;
+  std::string line, last;
+  while (std::getline(csv, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, j["verification"]["samples"].get<int>());
+  // the last row is the goal (-2, 0) at t = t_T
+  std::vector<double> v;
+  std::stringstream ls(last);
+  for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 15u);
+  EXPECT_NEAR(v[0], m["t_T"].get<double>(), 1e-8);
+  EXPECT_NEAR(v[13], -2.0, 1e-8);
+  EXPECT_NEAR(v[14], 0.0, 1e-8);
+  EXPECT_NE(r.out.find("feasible"), std::string::npos);
+
+  const CmdRun ver = armplan("verify " + (out / "solution.json").string());
+  EXPECT_EQ(ver.code, j["verification"]["feasible"].get<bool>() ? 0 : 3) << ver.err;
+  EXPECT_NE(ver.out.find("(matches)"), std::string::npos) << ver.out;
+}
+
+TEST(Cli, SameSeedSameFile) {
+  const fs::path a = fresh("a"), b = fresh("b");
+  ASSERT_EQ(armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 1 --out " + a.string()).code, 0);
+  ASSERT_EQ(armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 2 --out " + b.string()).code, 0);
+  auto ja = nlohmann::json::parse(slurp(a / "solution.json"));
+  auto jb = nlohmann::json::parse(slurp(b / "solution.json"));
+  EXPECT_EQ(ja["x"], jb["x"]);
+  EXPECT_EQ(slurp(a / "trajectory.csv"), slurp(b / "trajectory.csv"));
+}
+
+TEST(Cli, BadInputs) {
+  const fs::path out = fresh("bad");
+  expect_clean_error(armplan("solve --scenario nope --out " + out.string()), "'nope'", out);
+  expect_clean_error(armplan("solve --solver nope --out " + out.string()), "unknown solver 'nope'", out);
+  expect_clean_error(armplan("solve --scenario /nonexistent/s.yaml --out " + out.string()),
+                     "/nonexistent/s.yaml", out);
+  const fs::path yaml = fresh("bad.yaml");
+  std::ofstream(yaml) << "name: [unclosed\n";
+  expect_clean_error(armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
+                     "malformed YAML", out);
+  std::ofstream(yaml) << "name: x\nrobot: {lengths: [1, -1], masses: [1, 1], torque_limits: [1, 1]}\n"
+                         "start: {position: [1, 0], elbow: positive}\ngoal: {position: [0, 1], elbow: positive}\n";
+  expect_clean_error(armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
+                     "robot.lengths[1]", out);
+  expect_clean_error(armplan("solve --budget 0 --out " + out.string()), "--budget", out);
+  expect_clean_error(armplan("solve --threads 0 --out " + out.string()), "--threads", out);
+  // An --out below a regular file cannot be created.
+  const fs::path file = fresh("plain-file");
+  std::ofstream(file) << "x";
+  expect_clean_error(armplan("solve --out " + (file / "sub").string()), "--out", file / "sub");
+  expect_clean_error(armplan("solve --solver \"ga>nope\" --out " + out.string()), "unknown solver 'nope'", out);
+  // verify of a missing or broken file
+  expect_clean_error(armplan("verify /nonexistent/solution.json"), "cannot be read", out);
+  std::ofstream(yaml) << "{not json";
+  expect_clean_error(armplan("verify " + yaml.string()), "not valid JSON", out);
+}
+
+TEST(Cli, ListNamesScenariosAndSolvers) {
+  const CmdRun r = armplan("list");
+  EXPECT_EQ(r.code, 0);
+  for (const char* n : {"paper-free", "paper-obstacle", "ga", "random"})
+    EXPECT_NE(r.out.find(n), std::string::npos) << n;
+}

@@ -1,0 +1,150 @@
+// Scenario files: the shipped files equal the built-in scenarios, the YAML
+// round trip is exact, and every kind of bad input gives an error naming the
+// file, the field and the value.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "problem/io/scenario_yaml.hpp"
+#include "problem/trajectory_problem.hpp"
+
+using namespace armplan;
+
+namespace {
+
+const std::string kDir = std::string(ARMPLAN_SOURCE_DIR) + "/scenarios/";
+
+void expect_same_problem(const Scenario& a, const Scenario& b) {
+  const TrajectoryProblem pa(a), pb(b);
+  ASSERT_EQ(pa.dimension(), pb.dimension());
+  ASSERT_EQ(pa.num_constraints(), pb.num_constraints());
+  EXPECT_EQ(pa.lower(), pb.lower());
+  EXPECT_EQ(pa.upper(), pb.upper());
+  EXPECT_EQ(a.start_joints, b.start_joints);
+  std::mt19937_64 rng(5);
+  for (int k = 0; k < 200; ++k) {
+    std::vector<double> x(pa.dimension());
+    for (int i = 0; i < pa.dimension(); ++i)
+      x[i] = std::uniform_real_distribution<double>(pa.lower()[i], pa.upper()[i])(rng);
+    const double fa = pa.criteria(x.data()).f_f, fb = pb.criteria(x.data()).f_f;
+    if (std::isinf(fa))
+      EXPECT_TRUE(std::isinf(fb));
+    else
+      EXPECT_EQ(fa, fb);
+  }
+}
+
+std::string base_yaml() {
+  return R"(name: t
+robot:
+  lengths: [1.0, 1.0, 0.5]
+  masses: [1.0, 1.0, 0.5]
+  torque_limits: [45, 20, 5]
+start:
+  position: [0.0, 2.3]
+  orientation_deg: 80
+  elbow: positive
+goal:
+  position: [-2.0, 0.0]
+  elbow: positive
+)";
+}
+
+// Replaces the first occurrence of `from` in the base file.
+std::string edit(const std::string& from, const std::string& to) {
+  std::string s = base_yaml();
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+void expect_error(const std::string& yaml, const std::vector<std::string>& parts) {
+  try {
+    parse_scenario_yaml(yaml, "bad.yaml");
+    FAIL() << "no error for:\n" << yaml;
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("bad.yaml"), std::string::npos) << m;
+    for (const std::string& p : parts) EXPECT_NE(m.find(p), std::string::npos) << m << "\nmissing: " << p;
+  }
+}
+
+}  // namespace
+
+TEST(Scenario, ShippedFilesEqualBuiltIns) {
+  for (const std::string name : {"paper-free", "paper-obstacle"}) {
+    const Scenario file = load_scenario_file(kDir + name + ".yaml");
+    const Scenario builtin = *builtin_scenario(name);
+    EXPECT_EQ(file.name, name);
+    EXPECT_EQ(file.obstacles.size(), builtin.obstacles.size());
+    expect_same_problem(file, builtin);
+  }
+  EXPECT_EQ(resolve_scenario("paper-obstacle").obstacles.size(), 1u);
+}
+
+TEST(Scenario, YamlRoundTrip) {
+  for (const std::string name : {"paper-free", "paper-obstacle", "two-link"}) {
+    const Scenario s = resolve_scenario(builtin_scenario(name) ? name : kDir + name + ".yaml");
+    const Scenario back = parse_scenario_yaml(scenario_to_yaml(s), "round trip");
+    expect_same_problem(s, back);
+    EXPECT_EQ(back.via_points, s.via_points);
+    EXPECT_EQ(back.clearance_margin, s.clearance_margin);
+  }
+}
+
+TEST(Scenario, TwoLinkFile) {
+  const Scenario s = load_scenario_file(kDir + "two-link.yaml");
+  const TrajectoryProblem p(s);
+  // 2 via points x 2 joints angles and velocities, no redundancy, 3 times.
+  EXPECT_EQ(p.dimension(), 2 * 2 + 2 * 2 + 3);
+  EXPECT_EQ(gene_names(s).front(), "q1_1");
+  EXPECT_EQ(gene_names(s).back(), "t3");
+}
+
+TEST(Scenario, PiExpressions) {
+  const Scenario s = parse_scenario_yaml(
+      base_yaml() + "bounds:\n  via_velocity: [-3*pi/8, pi/8]\n  via_angle: [-2 * pi, 1.5]\n", "t");
+  EXPECT_DOUBLE_EQ(s.via_velocity.lower, -3 * std::numbers::pi / 8);
+  EXPECT_DOUBLE_EQ(s.via_velocity.upper, std::numbers::pi / 8);
+  EXPECT_DOUBLE_EQ(s.via_angle.lower, -2 * std::numbers::pi);
+  EXPECT_DOUBLE_EQ(s.via_angle.upper, 1.5);
+}
+
+TEST(Scenario, Errors) {
+  expect_error(edit("lengths: [1.0, 1.0, 0.5]", "lengths: [1.0, -1.0, 0.5]"),
+               {"robot.lengths[1]", "-1"});
+  expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 0, 0.5]"), {"robot.masses[1]", "0"});
+  expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 1.0]"), {"robot.masses", "got 2"});
+  expect_error(edit("torque_limits: [45, 20, 5]", "torque_limits: [45, abc, 5]"),
+               {"robot.torque_limits[1]", "'abc'"});
+  expect_error(edit("lengths: [1.0, 1.0, 0.5]", "lengths: 3"), {"robot.lengths", "'3'"});
+  expect_error(edit("  masses: [1.0, 1.0, 0.5]\n", ""), {"robot.masses", "missing"});
+  expect_error(base_yaml() + "colour: red\n", {"colour", "unknown field"});
+  expect_error(edit("  elbow: positive\ngoal", "  elbow: up\ngoal"), {"start.elbow", "'up'"});
+  expect_error(edit("position: [0.0, 2.3]", "position: [0.0, 3.3]"), {"start", "out of reach", "3.3"});
+  expect_error(edit("position: [-2.0, 0.0]", "position: [-4.0, 0.0]"),
+               {"goal.position", "out of reach", "-4"});
+  expect_error(base_yaml() + "bounds:\n  segment_time: [5, 1]\n",
+               {"bounds.segment_time", "5", "1"});
+  expect_error(base_yaml() + "bounds:\n  segment_time: [0, 1]\n",
+               {"bounds.segment_time", "positive", "0"});
+  expect_error(base_yaml() + "via_points: 1.5\n", {"via_points", "1.5"});
+  expect_error(base_yaml() + "obstacles:\n  - center: [0, 1]\n    radius: -0.3\n",
+               {"obstacles[0].radius", "-0.3"});
+  expect_error(base_yaml() + "samples_per_segment: 1\n", {"samples_per_segment", "1"});
+  expect_error("name: [unclosed\n", {"malformed YAML", "line"});
+  expect_error("", {"empty"});
+}
+
+TEST(Scenario, MissingFileAndUnknownName) {
+  EXPECT_THROW(load_scenario_file("/nonexistent/x.yaml"), InputError);
+  try {
+    resolve_scenario("nope");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("paper-free"), std::string::npos);
+  }
+}
