@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# armplan's one entry point on a Debian 12 machine:
+#   scripts/run.sh main   install what is missing, build, run the paper's case study
+#   scripts/run.sh test   install what is missing, build, run the whole test suite
+#   scripts/run.sh build  install what is missing, build
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(g++ cmake make pkg-config
+  libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libpagmo-dev
+  libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  gnuplot-nox)
+
+install() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "installing: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build -j"$(nproc)"
+}
+
+case "${1:-}" in
+  main)
+    install
+    build
+    build/bin/armplan paper --seeds 5 --out results/paper
+    ;;
+  test)
+    install
+    build
+    ctest --test-dir build --output-on-failure -j"$(nproc)"
+    ;;
+  build)
+    install
+    build
+    ;;
+  *)
+    echo "usage: scripts/run.sh main|test|build" >&2
+    exit 2
+    ;;
+esac
