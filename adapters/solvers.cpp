@@ -1,5 +1,9 @@
 #include "adapters/solvers.hpp"
 
+#include "adapters/ceres/ceres_solver.hpp"
+#include "adapters/ipopt/ipopt_solver.hpp"
+#include "adapters/nlopt/nlopt_solver.hpp"
+#include "adapters/pagmo/pagmo_solver.hpp"
 #include "ga/ga.hpp"
 
 namespace armplan {
@@ -9,6 +13,10 @@ const Registry& default_registry() {
     Registry r;
     register_ga(r);
     register_random_search(r);
+    register_ipopt(r);
+    register_nlopt(r);
+    register_ceres(r);
+    register_pagmo(r);
     return r;
   }();
   return registry;

@@ -37,6 +37,7 @@ struct SolveArgs {
   int threads = 0;
   std::string out;
   std::vector<std::string> params;
+  int polish_top = 1;
 };
 
 int cmd_solve(const SolveArgs& a) {
@@ -48,6 +49,7 @@ int cmd_solve(const SolveArgs& a) {
   o.budget = a.budget;
   o.threads = a.threads > 0 ? a.threads : hardware_threads();
   o.params = parse_params(a.params);
+  o.polish_top = a.polish_top;
   OutputDir out(a.out);
   const TrajectoryProblem problem(scenario);
   const Result r = run_spec(registry, a.solver, problem, o);
@@ -130,8 +132,9 @@ int cmd_list() {
 struct PaperArgs {
   int seeds = 5;
   int threads = 0;
-  std::string solvers = "ga";
+  std::string solvers = "ga,ga>ipopt";
   std::string out;
+  int polish_top = 1;
 };
 
 double median(std::vector<double> v) {
@@ -177,6 +180,7 @@ int cmd_paper(const PaperArgs& a) {
         RunOptions o;
         o.seed = static_cast<std::uint64_t>(seed);
         o.threads = a.threads > 0 ? a.threads : hardware_threads();
+        o.polish_top = a.polish_top;
         Result r = run_spec(registry, solver, problem, o);
         runs.push_back({evaluate_report(problem, r.x), std::move(r)});
         std::cerr << "\r" << p.scenario << " " << solver << ": seed " << seed << "/" << a.seeds
@@ -242,6 +246,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   solve->add_option("--out", sa.out, "output folder")->required();
   solve->add_option("--param", sa.params, "solver setting KEY=VALUE (repeatable)");
+  solve->add_option("--polish-top", sa.polish_top,
+                    "in a chain, polish the K best distinct candidates of the stage before")
+      ->check(CLI::PositiveNumber);
 
   std::string verify_path;
   auto* verify = app.add_subcommand("verify", "re-evaluate a saved solution.json");
@@ -255,6 +262,7 @@ int main(int argc, char** argv) {
   paper->add_option("--solvers", pa.solvers, "comma-separated solvers or chains")->capture_default_str();
   paper->add_option("--threads", pa.threads, "threads (default: all cores)")->check(CLI::PositiveNumber);
   paper->add_option("--out", pa.out, "folder for the table and the best runs");
+  paper->add_option("--polish-top", pa.polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
 
   try {
     app.parse(argc, argv);

@@ -7,6 +7,7 @@
 
 #include "optimizers/parallel.hpp"
 #include "optimizers/rng.hpp"
+#include "optimizers/smooth_tools.hpp"
 #include "problem/scenario.hpp"
 
 namespace armplan {
@@ -76,8 +77,13 @@ Result GeneticAlgorithm::minimize(const Problem& problem, const RunOptions& o) c
     for (int i = 0; i < dim; ++i) xs[0][i] = std::clamp(xs[0][i], lo[i], hi[i]);
   }
   std::vector<double> fs = evaluate_fitness_batch(problem, xs, o.threads);
+  // Distinct good chromosomes seen over the whole run (for --polish-top).
+  Archive archive(problem);
   std::vector<Member> population(pop);
-  for (int k = 0; k < pop; ++k) population[k] = {std::move(xs[k]), sanitize(fs[k])};
+  for (int k = 0; k < pop; ++k) {
+    archive.insert(xs[k], fs[k]);
+    population[k] = {std::move(xs[k]), sanitize(fs[k])};
+  }
   long used = pop;
 
   auto by_fitness = [](const Member& a, const Member& b) { return a.f < b.f; };
@@ -126,8 +132,10 @@ Result GeneticAlgorithm::minimize(const Problem& problem, const RunOptions& o) c
     }
     const std::vector<double> cf = evaluate_fitness_batch(problem, children, o.threads);
     used += count;
-    for (int k = 0; k < count; ++k)
+    for (int k = 0; k < count; ++k) {
+      archive.insert(children[k], cf[k]);
       population.push_back({std::move(children[k]), sanitize(cf[k])});
+    }
     // Children replace the worst members: keep the best `pop` of the union.
     std::stable_sort(population.begin(), population.end(), by_fitness);
     population.resize(pop);
@@ -136,10 +144,7 @@ Result GeneticAlgorithm::minimize(const Problem& problem, const RunOptions& o) c
 
   r.x = population.front().x;
   r.f = population.front().f;
-  for (const Member& m : population) {
-    if (!std::isfinite(m.f)) break;
-    if (r.candidates.empty() || m.x != r.candidates.back()) r.candidates.push_back(m.x);
-  }
+  r.candidates = archive.best_first();
   r.status = std::isfinite(r.f) ? Status::budget_exhausted : Status::infeasible;
   r.message = std::to_string(r.history.size() - 1) + " generations, " + std::to_string(used) +
               " evaluations";

@@ -69,6 +69,9 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
                                            : std::max(1L, global_total / open_global);
   }
 
+  for (size_t k = 0; k < stages.size(); ++k)
+    if (budget[k] == 0) budget[k] = solvers[k]->default_budget(problem);
+
   const auto t0 = std::chrono::steady_clock::now();
   Result chain;
   chain.solver = spec;
@@ -80,7 +83,33 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
     o.budget = budget[k];
     o.seed = options.seed + 1000003ULL * k;  // distinct, reproducible streams
     if (!start.empty()) o.x0 = start;
-    Result r = solvers[k]->minimize(problem, o);
+    Result r;
+    const std::vector<std::vector<double>>& cands = chain.candidates;
+    const int starts = std::min<int>(options.polish_top, static_cast<int>(cands.size()));
+    if (k > 0 && solvers[k]->is_local() && starts > 1) {
+      // Multi-start polish of the previous stage's best distinct candidates.
+      const auto s0 = std::chrono::steady_clock::now();
+      o.budget = std::max(1L, budget[k] / starts);
+      std::string kept;
+      for (int c = 0; c < starts; ++c) {
+        o.x0 = cands[c];
+        Result one = solvers[k]->minimize(problem, o);
+        r.evaluations = r.evaluations + one.evaluations;
+        for (const HistoryPoint& h : one.history)
+          r.history.push_back({h.evaluations + (r.history.empty() ? 0 : r.history.back().evaluations), std::min(h.best, r.f)});
+        if (one.f < r.f || r.x.empty()) {
+          kept = "start " + std::to_string(c + 1) + ": " + one.message;
+          r.x = one.x;
+          r.f = one.f;
+          r.status = one.status;
+        }
+      }
+      r.budget = o.budget * starts;
+      r.message = "polished the " + std::to_string(starts) + " best distinct candidates; kept " + kept;
+      r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    } else {
+      r = solvers[k]->minimize(problem, o);
+    }
     r.solver = stages[k].solver;
     for (const HistoryPoint& h : r.history) {
       HistoryPoint p = h;
@@ -99,7 +128,7 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
     // Stage k+1 starts from this stage's best; a refiner that got worse hands
     // on the chain's best instead.
     if (std::isfinite(chain.f) && !(r.f <= chain.f)) start = chain.x;
-    chain.candidates = r.candidates;
+    if (!r.candidates.empty()) chain.candidates = r.candidates;
     chain.status = r.status;
     chain.message = "stage " + std::to_string(k + 1) + " (" + r.solver + "): " + r.message;
     chain.stages.push_back(std::move(r));

@@ -37,6 +37,10 @@ struct RunOptions {
   std::uint64_t seed = 1;
   int threads = 1;                        // for solvers that evaluate in parallel
   std::map<std::string, std::string> params;  // solver-specific settings
+  // In a chain, a local stage after a stage that returns candidates is run
+  // from each of the first `polish_top` distinct candidates (its budget split
+  // evenly between them) and keeps the best result.
+  int polish_top = 1;
 };
 
 struct Result {

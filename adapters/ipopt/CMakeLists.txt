@@ -1,0 +1,5 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+add_library(armplan_ipopt ipopt_solver.cpp)
+add_library(armplan::ipopt ALIAS armplan_ipopt)
+target_link_libraries(armplan_ipopt PUBLIC armplan::optimizers PRIVATE PkgConfig::IPOPT)

@@ -1,0 +1,19 @@
+#pragma once
+
+#include "optimizers/registry.hpp"
+
+namespace armplan {
+
+// "ipopt": constrained refinement of a start point (the previous stage's
+// best, else the centre of the bounds) on the smooth constrained form, exact
+// constraint Jacobian by autodiff, limited-memory (L-BFGS) Hessian. The
+// result is re-evaluated with the paper fitness; when Ipopt fails or does not
+// improve the start's paper fitness, the start is returned and the status and
+// message say so.
+// Parameters: tol (1e-8), max_iter (budget), print_level (0),
+// acceptable_tol (1e-6), and any Ipopt option as ipopt.NAME=VALUE.
+// Budget: smooth-form evaluations (objective values); Ipopt is stopped at the
+// iteration where it has used them.
+void register_ipopt(Registry& registry);
+
+}  // namespace armplan

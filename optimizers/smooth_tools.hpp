@@ -1,0 +1,81 @@
+// Helpers shared by the adapters: a cache of the smooth form for solvers that
+// ask for the objective and the constraints in separate callbacks, a quadratic
+// penalty for gradient solvers without constraints, a best-point tracker
+// that keeps the history in paper fitness, and an archive of distinct good
+// points for multi-start refinement.
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
+#include "optimizers/optimizer.hpp"
+
+namespace armplan {
+
+// Evaluates the smooth form once per point: values() uses double arithmetic,
+// derivatives() the autodiff pass (which also yields the values).
+class SmoothCache {
+ public:
+  explicit SmoothCache(const Problem& p);
+  void values(const double* x);
+  void derivatives(const double* x);
+  double objective = 0;
+  std::vector<double> gradient, constraints, jacobian;  // jacobian: m x n row major
+  double max_violation() const;  // max(0, max_i c_i)
+
+ private:
+  bool same(const double* x, const std::vector<double>& last) const;
+  const Problem& p_;
+  std::vector<double> x_values_, x_derivs_;
+};
+
+// P(x) = F(x) + mu sum_i max(0, c_i(x))^2 and its gradient (may be null).
+double quadratic_penalty(SmoothCache& cache, const double* x, double mu, double* gradient);
+
+// Best point by paper fitness and the best-so-far history against the
+// solver's evaluations. Thread-safe.
+class BestTracker {
+ public:
+  BestTracker(const Problem& p, double feasibility_tol = 1e-6);
+  // A point whose paper fitness is already known.
+  void observe(const double* x, double fitness, long evaluations);
+  // A smooth-form point: when it satisfies the constraints to the tolerance
+  // and improves the best feasible objective seen, its paper fitness is
+  // evaluated (one counted fitness evaluation) and observed.
+  void observe_smooth(const double* x, double objective, double max_violation,
+                      long evaluations);
+  void fill(Result& r) const;  // x, f (when better than what r has), history
+  double best() const;
+
+ private:
+  const Problem& p_;
+  double tol_;
+  mutable std::mutex mutex_;
+  double best_f_, best_smooth_;
+  std::vector<double> best_x_;
+  std::vector<HistoryPoint> history_;
+};
+
+// Up to `capacity` good points that differ pairwise by more than `radius` in
+// the bound-normalised infinity norm; a point near a better one is dropped, a
+// point better than its near neighbours replaces them.
+class Archive {
+ public:
+  Archive(const Problem& p, int capacity = 32, double radius = 0.1);
+  void insert(const std::vector<double>& x, double f);
+  std::vector<std::vector<double>> best_first() const;
+
+ private:
+  double distance(const std::vector<double>& a, const std::vector<double>& b) const;
+  std::vector<double> lo_, span_;
+  int capacity_;
+  double radius_;
+  std::vector<std::pair<double, std::vector<double>>> items_;
+};
+
+// Start point for a local method run on its own (no x0): the best by paper
+// fitness of `samples` uniform points in the bounds (counted evaluations).
+std::vector<double> sampled_start(const Problem& p, std::uint64_t seed, int samples = 100);
+
+}  // namespace armplan
