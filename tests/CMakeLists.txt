@@ -19,3 +19,4 @@ target_compile_definitions(cli_test PRIVATE
   ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test armplan)
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+armplan_test(solvers_test armplan::solvers armplan::problem)

@@ -171,6 +171,13 @@ class IpoptSolver final : public Optimizer {
     opts.SetNumericValue("tol", param_number(o, "tol", 1e-8));
     opts.SetNumericValue("acceptable_tol", param_number(o, "acceptable_tol", 1e-6));
     opts.SetIntegerValue("max_iter", static_cast<int>(param_integer(o, "max_iter", budget)));
+    if (o.x0) {
+      // A polish from a good point: a small fixed barrier parameter keeps the
+      // iterates near the start (Ipopt's adaptive default with mu = 0.1
+      // wanders off through the interior and may not come back in budget).
+      opts.SetStringValue("mu_strategy", param_text(o, "mu_strategy", "monotone"));
+      opts.SetNumericValue("mu_init", param_number(o, "mu_init", 1e-4));
+    }
     opts.SetNumericValue("bound_relax_factor", 0.0);  // stay inside the gene bounds
     opts.SetStringValue("honor_original_bounds", "yes");
     for (const auto& [key, value] : o.params) {

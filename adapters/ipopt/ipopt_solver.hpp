@@ -11,7 +11,8 @@ namespace armplan {
 // improve the start's paper fitness, the start is returned and the status and
 // message say so.
 // Parameters: tol (1e-8), max_iter (budget), print_level (0),
-// acceptable_tol (1e-6), and any Ipopt option as ipopt.NAME=VALUE.
+// acceptable_tol (1e-6); from a start point also mu_strategy (monotone) and
+// mu_init (1e-4), a warm start; and any Ipopt option as ipopt.NAME=VALUE.
 // Budget: smooth-form evaluations (objective values); Ipopt is stopped at the
 // iteration where it has used them.
 void register_ipopt(Registry& registry);

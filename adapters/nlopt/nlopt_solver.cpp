@@ -171,6 +171,13 @@ class NloptSolver final : public Optimizer {
       nlopt_set_maxeval(local, static_cast<int>(std::max<long>(50, budget / 10)));
       nlopt_set_local_optimizer(opt, local);
     }
+    if (a_ == NLOPT_LD_MMA || a_ == NLOPT_LD_CCSAQ) {
+      // NLopt solves MMA's dual (one variable per constraint: ~600 here) to
+      // 1e-14 by default, which makes an outer iteration cost seconds; a looser
+      // dual and a cap on inner iterations keep the method usable.
+      nlopt_set_param(opt, "dual_ftol_rel", param_number(o, "dual_ftol_rel", 1e-8));
+      nlopt_set_param(opt, "inner_maxeval", param_number(o, "inner_maxeval", 20));
+    }
     if (a_ == NLOPT_GN_ISRES || a_ == NLOPT_GN_ESCH || a_ == NLOPT_GN_CRS2_LM)
       nlopt_set_population(opt, static_cast<unsigned>(param_integer(o, "population", 0)));
 

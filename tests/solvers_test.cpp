@@ -1,0 +1,223 @@
+// The solver contract, over every registered solver: the optimum of a small
+// constrained problem with a known solution, finite and reproducible results
+// with exact evaluation counts on paper-free, exceptions from inside
+// callbacks surfacing as errors; and the flagship chain ga>ipopt.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "adapters/solvers.hpp"
+#include "optimizers/chain.hpp"
+#include "problem/trajectory_problem.hpp"
+
+using namespace armplan;
+
+namespace {
+
+// min (1 - x)^2 + 100 (y - x^2)^2  s.t.  x^2 + y^2 <= 2,  (x, y) in [-1.5, 1.5]^2.
+// Optimum (1, 1), f = 0, the constraint active there. The fitness form is +inf
+// outside the disk, as the paper fitness is on collision.
+class DiskRosenbrock : public Problem {
+ public:
+  explicit DiskRosenbrock(bool throw_inside = false) : throw_(throw_inside) {}
+  std::string name() const override { return "disk-rosenbrock"; }
+  int dimension() const override { return 2; }
+  const std::vector<double>& lower() const override { return lo_; }
+  const std::vector<double>& upper() const override { return hi_; }
+  int num_constraints() const override { return 1; }
+
+ protected:
+  double evaluate_fitness(const double* x) const override {
+    if (throw_) throw std::runtime_error("boom from inside the fitness");
+    return x[0] * x[0] + x[1] * x[1] <= 2 ? f(x) : INFINITY;
+  }
+  void evaluate_smooth(const double* x, double* obj, double* g, double* c, double* J) const override {
+    if (throw_) throw std::runtime_error("boom from inside the smooth form");
+    *obj = f(x);
+    if (g) {
+      g[0] = -2 * (1 - x[0]) - 400 * x[0] * (x[1] - x[0] * x[0]);
+      g[1] = 200 * (x[1] - x[0] * x[0]);
+    }
+    if (c) c[0] = x[0] * x[0] + x[1] * x[1] - 2;
+    if (J) {
+      J[0] = 2 * x[0];
+      J[1] = 2 * x[1];
+    }
+  }
+
+ private:
+  static double f(const double* x) {
+    return (1 - x[0]) * (1 - x[0]) + 100 * (x[1] - x[0] * x[0]) * (x[1] - x[0] * x[0]);
+  }
+  bool throw_;
+  std::vector<double> lo_{-1.5, -1.5}, hi_{1.5, 1.5};
+};
+
+std::vector<std::string> solver_names() {
+  std::vector<std::string> out;
+  for (const auto& l : default_registry().list()) out.push_back(l.name);
+  return out;
+}
+
+std::string test_name(const testing::TestParamInfo<std::string>& info) {
+  std::string s = info.param;
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+}
+
+// Gap to the optimum f* = 0 that a method of each kind must close in 8,000
+// evaluations (from f ~ 100 at a random point): methods that refine along the
+// curved valley (gradient, local derivative-free, DE, CMA-ES, xNES, PSO,
+// ISRES, DIRECT, CRS, MLSL) to 1e-5; ant colony to 1e-3; and to 0.1 the
+// methods that only recombine and reset genes (the paper's GA, pagmo's SGA,
+// NLopt's ESCH) and random sampling, which reach the valley but do not
+// travel along it.
+double tolerance(const std::string& s) {
+  if (s == "ga" || s == "random" || s == "pagmo:sga" || s == "nlopt:GN_ESCH") return 0.1;
+  if (s == "pagmo:gaco") return 1e-3;
+  return 1e-5;
+}
+
+Result solve(const std::string& solver, const Problem& p, long budget, std::uint64_t seed = 1,
+             std::optional<std::vector<double>> x0 = std::nullopt) {
+  RunOptions o;
+  o.budget = budget;
+  o.seed = seed;
+  o.threads = 1;
+  o.x0 = x0;
+  return run_spec(default_registry(), solver, p, o);
+}
+
+class SolverContract : public testing::TestWithParam<std::string> {};
+
+}  // namespace
+
+TEST_P(SolverContract, ReachesKnownOptimum) {
+  const DiskRosenbrock p;
+  const Result r = solve(GetParam(), p, 8000, 1);
+  ASSERT_EQ(r.x.size(), 2u);
+  EXPECT_TRUE(std::isfinite(r.f)) << r.message;
+  EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
+  EXPECT_LT(r.f, tolerance(GetParam())) << GetParam() << ": " << r.message << " x = (" << r.x[0]
+                                        << ", " << r.x[1] << ")";
+  std::printf("%-22s f = %.3g at (%.6f, %.6f)  [%s]\n", GetParam().c_str(), r.f, r.x[0], r.x[1],
+              r.message.c_str());
+}
+
+TEST_P(SolverContract, PaperFreeFiniteCountedReproducible) {
+  const TrajectoryProblem p1(*builtin_scenario("paper-free"));
+  const Result a = solve(GetParam(), p1, 1500, 3);
+  ASSERT_EQ(static_cast<int>(a.x.size()), p1.dimension());
+  EXPECT_TRUE(std::isfinite(a.f)) << GetParam() << ": " << a.message;
+  EXPECT_EQ(a.f, p1.criteria(a.x.data()).fitness);  // f is the paper fitness of x
+  for (int i = 0; i < p1.dimension(); ++i) {
+    EXPECT_GE(a.x[i], p1.lower()[i]);
+    EXPECT_LE(a.x[i], p1.upper()[i]);
+  }
+  // The counts are exactly what the problem saw.
+  const EvalCounts seen = p1.counts();
+  EXPECT_EQ(a.evaluations.fitness, seen.fitness);
+  EXPECT_EQ(a.evaluations.objective, seen.objective);
+  EXPECT_EQ(a.evaluations.gradient, seen.gradient);
+  EXPECT_EQ(a.evaluations.constraints, seen.constraints);
+  EXPECT_EQ(a.evaluations.jacobian, seen.jacobian);
+  EXPECT_GT(seen.fitness + seen.objective, 0);
+  // The budget is the bound on the solver's own evaluations (fitness or smooth),
+  // up to the one line search or generation in flight when it is reached.
+  const long own = std::max(seen.objective, seen.fitness - (seen.objective > 0 ? seen.fitness : 0));
+  EXPECT_LE(own, 1500 + 120) << GetParam();
+  // History: best-so-far never rises and ends at f (or above, for points it
+  // did not see as fitness).
+  for (size_t k = 1; k < a.history.size(); ++k) EXPECT_LE(a.history[k].best, a.history[k - 1].best);
+  // Same seed, same result.
+  const TrajectoryProblem p2(*builtin_scenario("paper-free"));
+  const Result b = solve(GetParam(), p2, 1500, 3);
+  EXPECT_EQ(a.x, b.x) << GetParam();
+  EXPECT_EQ(a.f, b.f);
+}
+
+TEST_P(SolverContract, ExceptionInsideCallbackSurfaces) {
+  const DiskRosenbrock p(true);
+  try {
+    solve(GetParam(), p, 200, 1, std::vector<double>{0.5, 0.5});
+    FAIL() << GetParam() << " swallowed the exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("boom from inside"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllSolvers, SolverContract, testing::ValuesIn(solver_names()), test_name);
+
+TEST(Registry, EveryIssueSolverIsListed) {
+  const auto names = solver_names();
+  for (const char* n :
+       {"ga", "ipopt", "nlopt:GN_DIRECT_L", "nlopt:GN_CRS2_LM", "nlopt:GN_ISRES", "nlopt:GN_ESCH",
+        "nlopt:GN_MLSL_LDS", "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA", "nlopt:LN_NELDERMEAD",
+        "nlopt:LN_SBPLX", "nlopt:LD_SLSQP", "nlopt:LD_MMA", "nlopt:LD_CCSAQ", "nlopt:LD_LBFGS",
+        "nlopt:AUGLAG", "ceres:lbfgs", "ceres:bfgs", "ceres:ncg", "pagmo:sga", "pagmo:de",
+        "pagmo:sade", "pagmo:cmaes", "pagmo:pso", "pagmo:xnes", "pagmo:gaco"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+}
+
+TEST(Registry, UnknownSolverListsValidOnes) {
+  try {
+    default_registry().create("simplex");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown solver 'simplex'"), std::string::npos);
+    EXPECT_NE(m.find("ga"), std::string::npos);
+    EXPECT_NE(m.find("nlopt:LN_COBYLA"), std::string::npos);
+  }
+  EXPECT_THROW(default_registry().create("nlopt:NOT_AN_ALGORITHM"), InputError);
+  EXPECT_THROW(parse_chain("ga>>ipopt", default_registry()), InputError);
+}
+
+TEST(Chain, BudgetSplitAndStageBudgets) {
+  const auto st = parse_chain("ga:16200>ipopt:2000", default_registry());
+  ASSERT_EQ(st.size(), 2u);
+  EXPECT_EQ(st[0].budget, 16200);
+  EXPECT_EQ(st[1].budget, 2000);
+  EXPECT_EQ(parse_chain("nlopt:LN_SBPLX", default_registry())[0].budget, 0);
+  // --budget 10000 with no stage budgets: ga 90%, ipopt 10%.
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  RunOptions o;
+  o.budget = 10000;
+  o.threads = 2;
+  const Result r = run_spec(default_registry(), "ga>ipopt", p, o);
+  ASSERT_EQ(r.stages.size(), 2u);
+  EXPECT_EQ(r.stages[0].budget, 9000);
+  EXPECT_EQ(r.stages[0].evaluations.fitness, 9000);
+  EXPECT_EQ(r.stages[1].budget, 1000);
+  EXPECT_LE(r.f, r.stages[0].f);
+}
+
+// The flagship: the GA's best polished by Ipopt, 5 seeds per scenario.
+TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
+  const std::map<std::string, double> paper = {{"paper-free", 13.14}, {"paper-obstacle", 25.63}};
+  for (const auto& [scenario, table1] : paper) {
+    const TrajectoryProblem p(*builtin_scenario(scenario));
+    std::vector<double> polished;
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      RunOptions o;
+      o.seed = seed;
+      o.threads = 2;
+      const Result r = run_spec(default_registry(), "ga>ipopt", p, o);
+      ASSERT_EQ(r.stages.size(), 2u);
+      const double ga = r.stages[0].f;
+      EXPECT_LT(r.f, ga) << scenario << " seed " << seed << ": " << r.stages[1].message;
+      EXPECT_EQ(r.f, p.criteria(r.x.data()).fitness);
+      const Verification v = p.verify(r.x.data());
+      EXPECT_TRUE(v.feasible) << scenario << " seed " << seed << ": peak " << v.peak_torque_ratio
+                              << ", clearance " << v.min_clearance;
+      polished.push_back(r.f);
+      std::printf("%s seed %d: ga %.4f -> ga>ipopt %.4f (peak %.5f, clearance %.4f)\n",
+                  scenario.c_str(), int(seed), ga, r.f, v.peak_torque_ratio, v.min_clearance);
+    }
+    std::sort(polished.begin(), polished.end());
+    EXPECT_LT(polished[2], table1) << scenario;
+  }
+}
