@@ -96,7 +96,9 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
         Result one = solvers[k]->minimize(problem, o);
         r.evaluations = r.evaluations + one.evaluations;
         for (const HistoryPoint& h : one.history)
-          r.history.push_back({h.evaluations + (r.history.empty() ? 0 : r.history.back().evaluations), std::min(h.best, r.f)});
+          r.history.push_back({h.evaluations + r.evaluations.fitness + r.evaluations.objective -
+                                   one.evaluations.fitness - one.evaluations.objective,
+                               std::min(h.best, r.f)});
         if (one.f < r.f || r.x.empty()) {
           kept = "start " + std::to_string(c + 1) + ": " + one.message;
           r.x = one.x;
@@ -117,7 +119,7 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
       p.best = std::min(p.best, chain.f);
       chain.history.push_back(p);
     }
-    offset += r.history.empty() ? r.budget : r.history.back().evaluations;
+    offset += r.evaluations.fitness + r.evaluations.objective;
     chain.evaluations = chain.evaluations + r.evaluations;
     chain.budget += r.budget;
     if (r.f < chain.f || chain.x.empty()) {

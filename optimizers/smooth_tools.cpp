@@ -58,10 +58,17 @@ double quadratic_penalty(SmoothCache& cache, const double* x, double mu, double*
 BestTracker::BestTracker(const Problem& p, double feasibility_tol)
     : p_(p),
       tol_(feasibility_tol),
+      base_(p.counts().fitness + p.counts().objective),
       best_f_(std::numeric_limits<double>::infinity()),
       best_smooth_(std::numeric_limits<double>::infinity()) {}
 
-void BestTracker::observe(const double* x, double fitness, long evaluations) {
+long BestTracker::calls() const {
+  const EvalCounts c = p_.counts();
+  return c.fitness + c.objective - base_;
+}
+
+void BestTracker::observe(const double* x, double fitness) {
+  const long evaluations = calls();
   std::lock_guard<std::mutex> lock(mutex_);
   if (fitness < best_f_ || best_x_.empty()) {
     if (fitness < best_f_) history_.push_back({evaluations, fitness});
@@ -70,8 +77,7 @@ void BestTracker::observe(const double* x, double fitness, long evaluations) {
   }
 }
 
-void BestTracker::observe_smooth(const double* x, double objective, double max_violation,
-                                 long evaluations) {
+void BestTracker::observe_smooth(const double* x, double objective, double max_violation) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!(max_violation <= tol_) || !(objective < best_smooth_)) {
@@ -80,7 +86,7 @@ void BestTracker::observe_smooth(const double* x, double objective, double max_v
     }
     best_smooth_ = objective;
   }
-  observe(x, p_.fitness(x), evaluations);
+  observe(x, p_.fitness(x));
 }
 
 void BestTracker::fill(Result& r) const {

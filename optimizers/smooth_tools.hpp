@@ -34,23 +34,25 @@ class SmoothCache {
 double quadratic_penalty(SmoothCache& cache, const double* x, double mu, double* gradient);
 
 // Best point by paper fitness and the best-so-far history against the
-// solver's evaluations. Thread-safe.
+// problem calls (fitness + smooth-form evaluations) made since the tracker
+// was made: the one evaluation axis of every solver's history. Thread-safe.
 class BestTracker {
  public:
   BestTracker(const Problem& p, double feasibility_tol = 1e-6);
   // A point whose paper fitness is already known.
-  void observe(const double* x, double fitness, long evaluations);
+  void observe(const double* x, double fitness);
   // A smooth-form point: when it satisfies the constraints to the tolerance
   // and improves the best feasible objective seen, its paper fitness is
   // evaluated (one counted fitness evaluation) and observed.
-  void observe_smooth(const double* x, double objective, double max_violation,
-                      long evaluations);
+  void observe_smooth(const double* x, double objective, double max_violation);
   void fill(Result& r) const;  // x, f (when better than what r has), history
   double best() const;
 
  private:
   const Problem& p_;
   double tol_;
+  long base_;
+  long calls() const;
   mutable std::mutex mutex_;
   double best_f_, best_smooth_;
   std::vector<double> best_x_;

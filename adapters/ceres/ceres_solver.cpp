@@ -31,7 +31,7 @@ class Penalized final : public ceres::FirstOrderFunction {
       std::vector<double> x(n), gx(n);
       to_x(y, x.data());
       *cost = quadratic_penalty(cache_, x.data(), mu_, gradient ? gx.data() : nullptr);
-      tracker_.observe_smooth(x.data(), cache_.objective, cache_.max_violation(), used());
+      tracker_.observe_smooth(x.data(), cache_.objective, cache_.max_violation());
       if (gradient)
         for (int i = 0; i < n; ++i) gradient[i] = gx[i] * half_[i] * std::cos(y[i]);
       return std::isfinite(*cost);
@@ -85,11 +85,11 @@ class CeresSolver final : public Optimizer {
     const EvalCounts before = problem.counts();
     const long budget = o.budget > 0 ? o.budget : default_budget(problem);
     const int n = problem.dimension();
-    std::vector<double> x = o.x0 ? *o.x0 : sampled_start(problem, o.seed);
-    for (int i = 0; i < n; ++i) x[i] = std::clamp(x[i], problem.lower()[i], problem.upper()[i]);
     SmoothCache cache(problem);
     BestTracker tracker(problem);
-    tracker.observe(x.data(), problem.fitness(x.data()), 0);
+    std::vector<double> x = o.x0 ? *o.x0 : sampled_start(problem, o.seed);
+    for (int i = 0; i < n; ++i) x[i] = std::clamp(x[i], problem.lower()[i], problem.upper()[i]);
+    tracker.observe(x.data(), problem.fitness(x.data()));
     const long base = problem.counts().objective;
     const double mu_max = param_number(o, "mu_max", 1e6);
     std::vector<double> mus;

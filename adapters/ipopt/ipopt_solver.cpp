@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <mutex>
 
 #include "optimizers/smooth_tools.hpp"
 #include "problem/scenario.hpp"
@@ -49,7 +50,7 @@ class Nlp final : public Ipopt::TNLP {
     return guard([&] {
       cache_.values(x);
       f = cache_.objective;
-      tracker_.observe_smooth(x, cache_.objective, cache_.max_violation(), used());
+      tracker_.observe_smooth(x, cache_.objective, cache_.max_violation());
     });
   }
   bool eval_grad_f(Index n, const Number* x, bool, Number* g) override {
@@ -199,7 +200,14 @@ class IpoptSolver final : public Optimizer {
     }
     if (app->Initialize() != Ipopt::Solve_Succeeded)
       throw std::runtime_error("ipopt: initialisation failed");
-    const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
+    // Ipopt with Debian's sequential MUMPS is not safe to run concurrently in
+    // one process: parallel runs (armplan bench) take turns here.
+    static std::mutex ipopt_mutex;
+    Ipopt::ApplicationReturnStatus st;
+    {
+      std::lock_guard<std::mutex> lock(ipopt_mutex);
+      st = app->OptimizeTNLP(nlp);
+    }
     if (nlp->error_) std::rethrow_exception(nlp->error_);
 
     Result r;
@@ -207,10 +215,9 @@ class IpoptSolver final : public Optimizer {
     r.budget = budget;
     r.x = start;
     r.f = f_start;
-    nlp->tracker().observe(start.data(), f_start, 0);
+    nlp->tracker().observe(start.data(), f_start);
     if (!nlp->final_x_.empty()) nlp->tracker().observe(nlp->final_x_.data(),
-                                                       problem.fitness(nlp->final_x_.data()),
-                                                       nlp->used());
+                                                       problem.fitness(nlp->final_x_.data()));
     nlp->tracker().fill(r);  // the best of start, final and feasible iterates
     const bool solved = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
     const bool improved = r.f < f_start;

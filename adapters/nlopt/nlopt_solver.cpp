@@ -54,7 +54,7 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
     switch (c->form) {
       case Form::fitness: {
         const double f = c->problem->fitness(x);
-        c->tracker.observe(x, f, c->evaluations());
+        c->tracker.observe(x, f);
         return std::isfinite(f) ? f : c->penalty;
       }
       case Form::constrained: {
@@ -64,14 +64,12 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
         } else {
           c->cache.values(x);
         }
-        c->tracker.observe_smooth(x, c->cache.objective, c->cache.max_violation(),
-                                  c->evaluations());
+        c->tracker.observe_smooth(x, c->cache.objective, c->cache.max_violation());
         return c->cache.objective;
       }
       case Form::penalty: {
         const double v = quadratic_penalty(c->cache, x, c->mu, grad);
-        c->tracker.observe_smooth(x, c->cache.objective, c->cache.max_violation(),
-                                  c->evaluations());
+        c->tracker.observe_smooth(x, c->cache.objective, c->cache.max_violation());
         return v;
       }
     }
@@ -193,7 +191,7 @@ class NloptSolver final : public Optimizer {
     }
     for (unsigned i = 0; i < n; ++i)
       x[i] = std::clamp(x[i], problem.lower()[i], problem.upper()[i]);
-    if (o.x0 || local_method) ctx.tracker.observe(x.data(), problem.fitness(x.data()), 0);
+    if (o.x0 || local_method) ctx.tracker.observe(x.data(), problem.fitness(x.data()));
     if (form == Form::fitness) {  // the start's evaluations come out of the budget
       const long used = problem.counts().fitness - before.fitness;
       nlopt_set_maxeval(opt, static_cast<int>(std::max(1L, std::min<long>(budget - used, 2000000000L))));

@@ -40,14 +40,14 @@ struct Udp {
     const Problem& p = *s->problem;
     if (!s->constrained) {
       const double f = p.fitness(x.data());
-      s->tracker->observe(x.data(), f, s->evaluations());
+      s->tracker->observe(x.data(), f);
       return {std::isfinite(f) ? f : s->penalty};
     }
     pagmo::vector_double out(1 + p.num_constraints());
     p.smooth(x.data(), &out[0], nullptr, &out[1], nullptr);
     double viol = 0;
     for (size_t i = 1; i < out.size(); ++i) viol = std::max(viol, out[i]);
-    s->tracker->observe_smooth(x.data(), out[0], viol, s->evaluations());
+    s->tracker->observe_smooth(x.data(), out[0], viol);
     return out;
   }
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
