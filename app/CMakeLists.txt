@@ -5,4 +5,4 @@ target_link_libraries(armplan_app PUBLIC armplan::problem armplan::problem_io ar
                       nlohmann_json::nlohmann_json)
 
 add_executable(armplan main.cpp)
-target_link_libraries(armplan PRIVATE armplan::app armplan::solvers CLI11::CLI11)
+target_link_libraries(armplan PRIVATE armplan::app armplan::solvers armplan::bench CLI11::CLI11)

@@ -10,6 +10,7 @@
 
 #include "adapters/solvers.hpp"
 #include "app/report.hpp"
+#include "bench/bench.hpp"
 #include "optimizers/chain.hpp"
 #include "optimizers/parallel.hpp"
 #include "problem/io/scenario_yaml.hpp"
@@ -228,6 +229,67 @@ int cmd_paper(const PaperArgs& a) {
   return 0;
 }
 
+std::vector<std::string> split(const std::string& s, const std::string& field) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (item.empty()) throw InputError(field + " '" + s + "': empty item in the list");
+    out.push_back(item);
+  }
+  return out;
+}
+
+struct BenchArgs {
+  std::string scenarios = "paper-free,paper-obstacle";
+  std::string solvers, suite;
+  int seeds = 15;
+  long budget = 16200;
+  std::string out;
+  bool resume = false;
+  int jobs = 0;
+  int polish_top = 1;
+  std::vector<std::string> refs;
+};
+
+int cmd_bench(const BenchArgs& a) {
+  bench::Config c;
+  c.scenarios = split(a.scenarios, "--scenarios");
+  if (!a.suite.empty()) {
+    if (a.suite != "default")
+      throw InputError("--suite: unknown suite '" + a.suite + "' (known: default)");
+    c.solvers = bench::default_suite();
+  }
+  if (!a.solvers.empty())
+    for (const std::string& s : split(a.solvers, "--solvers")) c.solvers.push_back(s);
+  if (c.solvers.empty()) throw InputError("--solvers or --suite: name the solvers to run");
+  c.seeds = a.seeds;
+  c.budget = a.budget;
+  c.out = a.out;
+  c.resume = a.resume;
+  c.jobs = a.jobs;
+  c.polish_top = a.polish_top;
+  for (const std::string& r : a.refs)
+    for (const std::string& item : split(r, "--ref")) {
+      const size_t eq = item.find('=');
+      const std::string name = eq == std::string::npos ? "*" : item.substr(0, eq);
+      const std::string value = eq == std::string::npos ? item : item.substr(eq + 1);
+      try {
+        size_t used = 0;
+        const double v = std::stod(value, &used);
+        if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument(value);
+        c.refs[name] = v;
+      } catch (const std::exception&) {
+        throw InputError("--ref '" + item + "': expected VALUE or SCENARIO=VALUE");
+      }
+    }
+  bench::run(c, std::cerr);
+  std::cout << "wrote " << c.out << "/summary.md, summary.csv, summary.json, runs.csv, runs.jsonl, "
+            << "ecdf.csv, convergence.csv\n";
+  std::ifstream md(c.out + "/summary.md");
+  std::cout << md.rdbuf();
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -264,6 +326,19 @@ int main(int argc, char** argv) {
   paper->add_option("--out", pa.out, "folder for the table and the best runs");
   paper->add_option("--polish-top", pa.polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
 
+  BenchArgs ba;
+  auto* bench = app.add_subcommand("bench", "solvers x scenarios x seeds, COCO-style tables");
+  bench->add_option("--scenarios", ba.scenarios, "comma-separated scenarios")->capture_default_str();
+  bench->add_option("--solvers", ba.solvers, "comma-separated solvers or chains");
+  bench->add_option("--suite", ba.suite, "a preset list of solvers: default");
+  bench->add_option("--seeds", ba.seeds, "seeds 1..N per solver and scenario")->capture_default_str();
+  bench->add_option("--budget", ba.budget, "evaluations per run")->capture_default_str();
+  bench->add_option("--out", ba.out, "output folder")->required();
+  bench->add_flag("--resume", ba.resume, "skip the runs already in DIR/runs.jsonl");
+  bench->add_option("--jobs", ba.jobs, "runs in parallel (default: all cores)")->check(CLI::PositiveNumber);
+  bench->add_option("--polish-top", ba.polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
+  bench->add_option("--ref", ba.refs, "f_ref: VALUE or SCENARIO=VALUE (default: best feasible run)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -276,6 +351,7 @@ int main(int argc, char** argv) {
     if (*verify) return cmd_verify(verify_path);
     if (*list) return cmd_list();
     if (*paper) return cmd_paper(pa);
+    if (*bench) return cmd_bench(ba);
   } catch (const InputError& e) {
     std::cerr << "armplan: error: " << e.what() << "\n";
     return 2;

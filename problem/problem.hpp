@@ -47,6 +47,19 @@ class Problem {
   }
   double fitness(const std::vector<double>& x) const { return fitness(x.data()); }
 
+  // The paper fitness where it is finite; elsewhere a finite penalty, larger
+  // than any finite fitness and graded towards feasibility where the problem
+  // can say how far a point is from it. For solvers that cannot take +inf.
+  // Counted as a fitness evaluation; `fitness` (may be null) receives the
+  // paper fitness itself.
+  double penalized_fitness(const double* x, double* fitness = nullptr) const {
+    counts_.fitness.fetch_add(1, std::memory_order_relaxed);
+    double f;
+    const double p = evaluate_penalized(x, &f);
+    if (fitness) *fitness = f;
+    return p;
+  }
+
   // Smooth form at x. `objective` must not be null; `gradient` (dimension()),
   // `constraints` (num_constraints()) and `jacobian` (num_constraints() x
   // dimension(), row major) may be null when not wanted.
@@ -66,6 +79,11 @@ class Problem {
 
  protected:
   virtual double evaluate_fitness(const double* x) const = 0;
+  // Default: +inf becomes 1e6.
+  virtual double evaluate_penalized(const double* x, double* fitness) const {
+    *fitness = evaluate_fitness(x);
+    return *fitness < 1e300 ? *fitness : 1e6;
+  }
   virtual void evaluate_smooth(const double* x, double* objective, double* gradient,
                                double* constraints, double* jacobian) const = 0;
 

@@ -106,6 +106,7 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
   for (double t : d.durations) c.t_T += t;
   if (!(std::abs(d.elbow_cosine) <= 1.0)) {
     c.reachable = false;
+    c.elbow_excess = std::abs(d.elbow_cosine) - 1.0;
     c.f_ot = c.f_q = c.f_c = c.f_f = kInf;
     return c;
   }
@@ -126,8 +127,12 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
     }
     for (const Circle& o : s.obstacles) {
       Vec2<double> base{0.0, 0.0};
-      for (int k = 0; k < n && !c.collision; ++k) {
-        if (segment_distance2(base, p[k], o.x, o.y) < o.radius * o.radius) c.collision = true;
+      for (int k = 0; k < n; ++k) {
+        const double d2 = segment_distance2(base, p[k], o.x, o.y);
+        if (d2 < o.radius * o.radius) {
+          c.collision = true;
+          c.penetration += o.radius - std::sqrt(d2);
+        }
         base = p[k];
       }
     }
@@ -143,6 +148,14 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
 
 double TrajectoryProblem::evaluate_fitness(const double* x) const {
   return criteria(x).fitness;
+}
+
+double TrajectoryProblem::evaluate_penalized(const double* x, double* fitness) const {
+  const Criteria c = criteria(x);
+  *fitness = c.fitness;
+  if (std::isfinite(c.fitness)) return c.fitness;
+  if (!c.reachable) return 1e4 * (1.0 + c.elbow_excess);
+  return 1e3 + c.f_f + 1e3 * c.penetration;
 }
 
 Verification TrajectoryProblem::verify(const double* x) const {

@@ -22,7 +22,9 @@ struct Criteria {
   double t_T = 0;    // total time [s]
   double f_f = 0;    // weighted sum (eq. 26)
   bool collision = false;
+  double penetration = 0;  // sum over samples and links of max(0, r - distance) [m]
   bool reachable = true;  // final posture within reach for this q_g
+  double elbow_excess = 0;  // max(0, |cos q_elbow| - 1) of the final posture
   double fitness = std::numeric_limits<double>::infinity();  // f = f_f / f_ob
 };
 
@@ -76,6 +78,9 @@ class TrajectoryProblem final : public Problem {
 
  protected:
   double evaluate_fitness(const double* x) const override;
+  // Finite fitness as is; a collision: 1e3 + f_f + 1e3 x penetration; an
+  // unreachable final posture: 1e4 (1 + elbow excess).
+  double evaluate_penalized(const double* x, double* fitness) const override;
   void evaluate_smooth(const double* x, double* objective, double* gradient,
                        double* constraints, double* jacobian) const override;
 

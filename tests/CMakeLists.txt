@@ -20,3 +20,4 @@ target_compile_definitions(cli_test PRIVATE
 add_dependencies(cli_test armplan)
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(solvers_test armplan::solvers armplan::problem)
+armplan_test(bench_test armplan::bench armplan::problem)

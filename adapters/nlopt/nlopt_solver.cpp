@@ -33,14 +33,14 @@ bool uses_gradient(const std::string& a) {
 struct Context {
   const Problem* problem;
   Form form;
-  double penalty, mu;
+  double mu;
   SmoothCache cache;
   BestTracker tracker;
   long base_objective, base_fitness;
   nlopt_opt opt = nullptr;
   std::exception_ptr error;
-  Context(const Problem& p, Form f, double pen, double m)
-      : problem(&p), form(f), penalty(pen), mu(m), cache(p), tracker(p),
+  Context(const Problem& p, Form f, double m)
+      : problem(&p), form(f), mu(m), cache(p), tracker(p),
         base_objective(p.counts().objective), base_fitness(p.counts().fitness) {}
   long evaluations() const {
     return form == Form::fitness ? problem->counts().fitness - base_fitness
@@ -53,9 +53,10 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
   try {
     switch (c->form) {
       case Form::fitness: {
-        const double f = c->problem->fitness(x);
-        c->tracker.observe(x, f);
-        return std::isfinite(f) ? f : c->penalty;
+        double exact;
+        const double f = c->problem->penalized_fitness(x, &exact);
+        c->tracker.observe(x, exact);
+        return f;
       }
       case Form::constrained: {
         if (grad) {
@@ -126,7 +127,7 @@ class NloptSolver final : public Optimizer {
     const Form form = takes_constraints(algo_) ? Form::constrained
                       : uses_gradient(algo_)   ? Form::penalty
                                                : Form::fitness;
-    Context ctx(problem, form, param_number(o, "penalty", 1e6), param_number(o, "mu", 1e4));
+    Context ctx(problem, form, param_number(o, "mu", 1e4));
     nlopt_srand(o.seed);
     nlopt_opt opt = nlopt_create(a_, n);
     if (!opt) throw InputError("solver '" + full_ + "': NLopt cannot create this algorithm");

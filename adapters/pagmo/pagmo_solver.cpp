@@ -24,7 +24,6 @@ namespace {
 struct Shared {
   const Problem* problem = nullptr;
   bool constrained = false;
-  double penalty = 1e6;
   long base_fitness = 0, base_objective = 0;
   std::unique_ptr<BestTracker> tracker;
   long evaluations() const {
@@ -39,9 +38,10 @@ struct Udp {
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
     const Problem& p = *s->problem;
     if (!s->constrained) {
-      const double f = p.fitness(x.data());
-      s->tracker->observe(x.data(), f);
-      return {std::isfinite(f) ? f : s->penalty};
+      double exact;
+      const double f = p.penalized_fitness(x.data(), &exact);
+      s->tracker->observe(x.data(), exact);
+      return {f};
     }
     pagmo::vector_double out(1 + p.num_constraints());
     p.smooth(x.data(), &out[0], nullptr, &out[1], nullptr);
@@ -77,7 +77,6 @@ class PagmoSolver final : public Optimizer {
     auto shared = std::make_shared<Shared>();
     shared->problem = &problem;
     shared->constrained = algo_ == "gaco";
-    shared->penalty = param_number(o, "penalty", 1e6);
     shared->base_fitness = before.fitness;
     shared->base_objective = before.objective;
     shared->tracker = std::make_unique<BestTracker>(problem);

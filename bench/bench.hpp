@@ -1,0 +1,90 @@
+// armplan bench: solvers x scenarios x seeds, run in parallel (each run on one
+// thread, reproducible from (scenario, solver, seed)), appended to runs.jsonl
+// as they finish, then aggregated the way COCO/BBOB reports do.
+//
+// Evaluations: every call of the problem, paper fitness or smooth form, counts
+// one; a smooth-form call that also returns the gradient and the constraint
+// Jacobian counts one as well (bench/README.md gives what such a call costs in
+// time relative to a paper-fitness call).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "problem/problem.hpp"
+
+namespace armplan::bench {
+
+struct RunRecord {
+  std::string scenario, solver;
+  std::uint64_t seed = 0;
+  long budget = 0;
+  double fitness = 0, f_ot = 0, f_q = 0, f_c = 0, t_T = 0;
+  bool collision = false, feasible = false;
+  double peak_torque_ratio = 0, min_clearance = 0;
+  EvalCounts counts;
+  long evaluations = 0;  // counts.fitness + counts.objective
+  double wall_time_s = 0;
+  std::string status;
+  std::vector<std::pair<long, double>> history;  // (evaluations, best-so-far fitness)
+  std::vector<double> x;
+};
+nlohmann::json to_json(const RunRecord& r);
+RunRecord run_from_json(const nlohmann::json& j);  // throws on a malformed record
+
+// Targets are f_ref (1 + eps) for each eps.
+inline const std::vector<double> kTargetEps = {0.1, 0.01, 0.001};
+
+// First evaluation at which the run's best-so-far reached `target`; none if
+// never, or if the run's final point failed verification.
+std::optional<long> runtime_to(const RunRecord& r, double target);
+
+struct SolverSummary {
+  std::string scenario, solver;
+  int runs = 0, feasible = 0;
+  // Paper fitness over the feasible runs (NaN when none).
+  double best = 0, median = 0, mean = 0, worst = 0, stddev = 0;
+  std::vector<int> successes;  // per target
+  std::vector<double> aRT;     // per target; +inf without a success
+  double median_time_s = 0;
+};
+
+// One scenario's runs of one solver. aRT (COCO): the evaluations of all runs
+// (to the target for the successful ones, all of them for the others) over
+// the number of successes. stddev is the sample standard deviation.
+SolverSummary summarize(const std::vector<RunRecord>& runs, double f_ref,
+                        const std::vector<double>& eps = kTargetEps);
+// Best fitness of the feasible runs (the default f_ref); +inf when none.
+double reference(const std::vector<RunRecord>& runs);
+
+struct Config {
+  std::vector<std::string> scenarios, solvers;
+  int seeds = 15;
+  long budget = 16200;
+  std::string out;
+  bool resume = false;
+  int jobs = 0;  // 0: all cores
+  int polish_top = 1;
+  std::map<std::string, double> refs;  // per scenario; "*" for all
+};
+
+// The solvers of `--suite default`.
+std::vector<std::string> default_suite();
+
+// Validates (throws InputError), runs what is not done yet, writes every output.
+void run(const Config& config, std::ostream& progress);
+
+// Aggregates and outputs from the runs already in config.out/runs.jsonl.
+void write_outputs(const Config& config, const std::vector<RunRecord>& runs);
+
+// Reads a runs.jsonl file; a truncated last line (a killed bench) is dropped
+// and reported through `dropped`.
+std::vector<RunRecord> read_runs(const std::string& path, int* dropped = nullptr);
+
+}  // namespace armplan::bench

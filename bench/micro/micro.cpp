@@ -1,0 +1,102 @@
+// Micro-benchmarks of the inner loops (Google Benchmark). Figures and ratios:
+// bench/README.md.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "ga/ga.hpp"
+#include "problem/robot.hpp"
+#include "problem/trajectory_problem.hpp"
+
+using namespace armplan;
+
+namespace {
+
+// A feasible point of paper-obstacle (found by ga>ipopt, seed 1).
+const std::vector<double> kX = {0.2765, 1.7234, 0.3848, -2.4133, -0.5448,
+                                0.5390, 0.5849, 3.5543, 1.9621};
+
+const TrajectoryProblem& problem() {
+  static const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  return p;
+}
+
+void BM_PaperFitness(benchmark::State& st) {
+  const auto& p = problem();
+  for (auto _ : st) benchmark::DoNotOptimize(p.fitness(kX.data()));
+}
+BENCHMARK(BM_PaperFitness);
+
+void BM_SmoothValues(benchmark::State& st) {
+  const auto& p = problem();
+  std::vector<double> c(p.num_constraints());
+  double f;
+  for (auto _ : st) {
+    p.smooth(kX.data(), &f, nullptr, c.data(), nullptr);
+    benchmark::DoNotOptimize(c.data());
+  }
+}
+BENCHMARK(BM_SmoothValues);
+
+// Objective, gradient, constraints and Jacobian by forward-mode autodiff.
+void BM_SmoothAutodiff(benchmark::State& st) {
+  const auto& p = problem();
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> g(n), c(m), J(n * m);
+  double f;
+  for (auto _ : st) {
+    p.smooth(kX.data(), &f, g.data(), c.data(), J.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+BENCHMARK(BM_SmoothAutodiff);
+
+// The same by central finite differences (2n + 1 value evaluations).
+void BM_SmoothFiniteDifferences(benchmark::State& st) {
+  const auto& p = problem();
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> g(n), c(m), J(n * m), cp(m), cm(m), x = kX;
+  double f, fp, fm;
+  for (auto _ : st) {
+    p.smooth(x.data(), &f, nullptr, c.data(), nullptr);
+    for (int i = 0; i < n; ++i) {
+      const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+      x[i] = kX[i] + h;
+      p.smooth(x.data(), &fp, nullptr, cp.data(), nullptr);
+      x[i] = kX[i] - h;
+      p.smooth(x.data(), &fm, nullptr, cm.data(), nullptr);
+      x[i] = kX[i];
+      g[i] = (fp - fm) / (2 * h);
+      for (int r = 0; r < m; ++r) J[r * n + i] = (cp[r] - cm[r]) / (2 * h);
+    }
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+BENCHMARK(BM_SmoothFiniteDifferences);
+
+// GA generations of 200 offspring on one thread: a run of 10 generations
+// (plus its initial population of 200), items = generations.
+void BM_GaGenerations(benchmark::State& st) {
+  const auto& p = problem();
+  RunOptions o;
+  o.budget = 200 + 10 * 200;
+  o.threads = 1;
+  for (auto _ : st) benchmark::DoNotOptimize(GeneticAlgorithm().minimize(p, o).f);
+  st.SetItemsProcessed(st.iterations() * 10);
+}
+BENCHMARK(BM_GaGenerations)->Unit(benchmark::kMillisecond);
+
+void BM_NewtonEuler3(benchmark::State& st) {
+  const Robot& r = problem().scenario().robot;
+  const double q[3] = {0.3, 0.8, -0.4}, qd[3] = {0.1, -0.2, 0.3}, qdd[3] = {1, -1, 0.5};
+  double tau[3];
+  for (auto _ : st) {
+    inverse_dynamics(r, q, qd, qdd, tau);
+    benchmark::DoNotOptimize(tau);
+  }
+}
+BENCHMARK(BM_NewtonEuler3);
+
+}  // namespace
+
+BENCHMARK_MAIN();

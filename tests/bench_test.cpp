@@ -1,0 +1,229 @@
+// Benchmark aggregates against hand-computed values, and resuming a killed
+// bench without losing or duplicating runs.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "bench/bench.hpp"
+#include "problem/scenario.hpp"
+
+using namespace armplan;
+using namespace armplan::bench;
+namespace fs = std::filesystem;
+
+namespace {
+
+RunRecord rec(const std::string& solver, std::uint64_t seed, double f, bool feasible, long evals,
+              double time, std::vector<std::pair<long, double>> history) {
+  RunRecord r;
+  r.scenario = "paper-free";
+  r.solver = solver;
+  r.seed = seed;
+  r.budget = 1000;
+  r.fitness = f;
+  r.feasible = feasible;
+  r.evaluations = evals;
+  r.counts.fitness = evals;
+  r.wall_time_s = time;
+  r.status = "budget_exhausted";
+  r.history = std::move(history);
+  r.x = {1, 2, 3};
+  return r;
+}
+
+// Solver A: two feasible runs and one whose final point failed verification.
+std::vector<RunRecord> hand_runs() {
+  return {rec("A", 1, 10.0, true, 1000, 1.0, {{100, 20}, {500, 10.5}, {900, 10.0}}),
+          rec("A", 2, 10.05, true, 1000, 4.0, {{200, 11.5}, {800, 10.05}}),
+          rec("A", 3, 9.0, false, 1000, 2.0, {{300, 9.0}})};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("armplan-bench-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+}  // namespace
+
+TEST(BenchAggregates, HandComputed) {
+  const auto runs = hand_runs();
+  // f_ref: the best feasible run (the infeasible 9.0 does not count).
+  EXPECT_EQ(reference(runs), 10.0);
+  const SolverSummary s = summarize(runs, 10.0);
+  EXPECT_EQ(s.runs, 3);
+  EXPECT_EQ(s.feasible, 2);
+  EXPECT_DOUBLE_EQ(s.best, 10.0);
+  EXPECT_DOUBLE_EQ(s.worst, 10.05);
+  EXPECT_DOUBLE_EQ(s.median, 10.025);
+  EXPECT_DOUBLE_EQ(s.mean, 10.025);
+  EXPECT_NEAR(s.stddev, std::sqrt(2 * 0.025 * 0.025 / 1), 1e-12);
+  EXPECT_DOUBLE_EQ(s.median_time_s, 2.0);
+  // Targets 11, 10.1, 10.01.
+  //  11:    run 1 at 500, run 2 at 800, run 3 never (infeasible): (500+800+1000)/2
+  //  10.1:  run 1 at 900, run 2 at 800:                           (900+800+1000)/2
+  //  10.01: run 1 at 900 only:                                    (900+1000+1000)/1
+  ASSERT_EQ(s.successes.size(), 3u);
+  EXPECT_EQ(s.successes[0], 2);
+  EXPECT_EQ(s.successes[1], 2);
+  EXPECT_EQ(s.successes[2], 1);
+  EXPECT_DOUBLE_EQ(s.aRT[0], 1150.0);
+  EXPECT_DOUBLE_EQ(s.aRT[1], 1350.0);
+  EXPECT_DOUBLE_EQ(s.aRT[2], 2900.0);
+  // No success: aRT infinite.
+  EXPECT_TRUE(std::isinf(summarize(runs, 5.0).aRT[0]));
+  EXPECT_EQ(runtime_to(runs[0], 10.5), 500);
+  EXPECT_FALSE(runtime_to(runs[2], 100.0).has_value());
+}
+
+TEST(BenchAggregates, OutputsFromARunsFile) {
+  const fs::path dir = fresh("outputs");
+  fs::create_directories(dir);
+  auto runs = hand_runs();
+  runs.push_back(rec("B", 1, 12.0, true, 1000, 0.5, {{50, 12.0}}));
+  {
+    std::ofstream f(dir / "runs.jsonl");
+    for (const RunRecord& r : runs) f << to_json(r).dump() << "\n";
+  }
+  const auto back = read_runs((dir / "runs.jsonl").string());
+  ASSERT_EQ(back.size(), 4u);
+  EXPECT_EQ(back[1].history, runs[1].history);
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"B", "A", "C"};  // C asked for but never run
+  c.seeds = 3;
+  c.budget = 1000;
+  c.out = dir.string();
+  write_outputs(c, back);
+  const std::string md = slurp(dir / "summary.md");
+  for (const char* s : {"| A |", "| B |", "| C |", "Table 1", "13.14"})
+    EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+  // Sorted by median: A (10.025) before B (12).
+  EXPECT_LT(md.find("| A |"), md.find("| B |"));
+  const std::string csv = slurp(dir / "summary.csv");
+  EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",2,1150.0,2,1350.0,1,2900.0,"), std::string::npos) << csv;
+  for (const char* f : {"summary.json", "runs.csv", "ecdf.csv", "convergence.csv"})
+    EXPECT_TRUE(fs::file_size(dir / f) > 0) << f;
+  // runs.csv: header + one row per run.
+  const std::string rc = slurp(dir / "runs.csv");
+  EXPECT_EQ(std::count(rc.begin(), rc.end(), '\n'), 5);
+}
+
+TEST(BenchAggregates, TruncatedLastLineIsDropped) {
+  const fs::path dir = fresh("trunc");
+  fs::create_directories(dir);
+  const auto runs = hand_runs();
+  {
+    std::ofstream f(dir / "runs.jsonl");
+    f << to_json(runs[0]).dump() << "\n" << to_json(runs[1]).dump().substr(0, 40);
+  }
+  int dropped = 0;
+  EXPECT_EQ(read_runs((dir / "runs.jsonl").string(), &dropped).size(), 1u);
+  EXPECT_EQ(dropped, 1);
+}
+
+// Kill a real bench after its first runs land, resume it, and check that
+// every (scenario, solver, seed) is there exactly once.
+TEST(BenchResume, KilledBenchNeitherLosesNorDuplicates) {
+  const fs::path dir = fresh("resume");
+  Config c;
+  c.scenarios = {"paper-free", "paper-obstacle"};
+  c.solvers = {"ga", "random"};
+  c.seeds = 4;
+  c.budget = 3000;
+  c.out = dir.string();
+  c.jobs = 2;
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::ostringstream sink;
+    try {
+      run(c, sink);
+    } catch (...) {
+    }
+    _exit(0);
+  }
+  // Wait until at least 2 runs are written, then kill it mid-flight.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
+    std::ifstream in(dir / "runs.jsonl");
+    std::string l;
+    int lines = 0;
+    while (std::getline(in, l)) ++lines;
+    if (lines >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const size_t before = read_runs((dir / "runs.jsonl").string()).size();
+  EXPECT_GE(before, 2u);
+  EXPECT_LT(before, 16u) << "the bench finished before it could be killed";
+
+  // Without --resume the folder is refused.
+  std::ostringstream sink;
+  EXPECT_THROW(run(c, sink), InputError);
+  c.resume = true;
+  run(c, sink);
+  const auto runs = read_runs((dir / "runs.jsonl").string());
+  EXPECT_EQ(runs.size(), 16u);
+  std::set<std::string> keys;
+  for (const RunRecord& r : runs) keys.insert(r.scenario + r.solver + std::to_string(r.seed));
+  EXPECT_EQ(keys.size(), 16u);
+  // Runs are reproducible from (scenario, solver, seed): a fresh bench of
+  // one of them gives the same fitness.
+  Config one = c;
+  one.resume = false;
+  one.out = fresh("one").string();
+  one.solvers = {"ga"};
+  one.scenarios = {"paper-obstacle"};
+  one.seeds = 2;
+  run(one, sink);
+  const auto again = read_runs(one.out + "/runs.jsonl");
+  ASSERT_EQ(again.size(), 2u);
+  int matched = 0;
+  for (const RunRecord& a : again)
+    for (const RunRecord& r : runs)
+      if (r.scenario == a.scenario && r.solver == a.solver && r.seed == a.seed) {
+        EXPECT_EQ(r.fitness, a.fitness);
+        EXPECT_EQ(r.x, a.x);
+        ++matched;
+      }
+  EXPECT_EQ(matched, 2);
+}
+
+TEST(BenchErrors, BadInput) {
+  std::ostringstream sink;
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"nope"};
+  c.out = fresh("bad").string();
+  EXPECT_THROW(run(c, sink), InputError);
+  c.solvers = {"ga"};
+  c.seeds = 0;
+  EXPECT_THROW(run(c, sink), InputError);
+  c.seeds = 1;
+  c.scenarios = {"no-such-scenario"};
+  EXPECT_THROW(run(c, sink), InputError);
+  EXPECT_FALSE(fs::exists(c.out));
+}
