@@ -99,7 +99,7 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
           r.history.push_back({h.evaluations + r.evaluations.fitness + r.evaluations.objective -
                                    one.evaluations.fitness - one.evaluations.objective,
                                std::min(h.best, r.f)});
-        if (one.f < r.f || r.x.empty()) {
+        if (r.x.empty() || pick_best(problem, {{&r.x, r.f}, {&one.x, one.f}}) == 1) {
           kept = "start " + std::to_string(c + 1) + ": " + one.message;
           r.x = one.x;
           r.f = one.f;
@@ -122,14 +122,15 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
     offset += r.evaluations.fitness + r.evaluations.objective;
     chain.evaluations = chain.evaluations + r.evaluations;
     chain.budget += r.budget;
-    if (r.f < chain.f || chain.x.empty()) {
+    // The chain keeps the best point of all stages (verified first, then
+    // paper fitness); the next stage starts from this stage's point unless
+    // it lost to an earlier one.
+    const bool took = chain.x.empty() || pick_best(problem, {{&chain.x, chain.f}, {&r.x, r.f}}) == 1;
+    if (took) {
       chain.f = r.f;
       chain.x = r.x;
     }
-    if (!r.x.empty()) start = r.x;
-    // Stage k+1 starts from this stage's best; a refiner that got worse hands
-    // on the chain's best instead.
-    if (std::isfinite(chain.f) && !(r.f <= chain.f)) start = chain.x;
+    start = chain.x;
     if (!r.candidates.empty()) chain.candidates = r.candidates;
     chain.status = r.status;
     chain.message = "stage " + std::to_string(k + 1) + " (" + r.solver + "): " + r.message;

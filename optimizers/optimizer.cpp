@@ -85,6 +85,23 @@ std::vector<Registry::Listing> Registry::list() const {
   return out;
 }
 
+size_t pick_best(const Problem& problem, const std::vector<Candidate>& candidates) {
+  size_t best = 0;
+  bool best_ok = false;
+  for (size_t k = 0; k < candidates.size(); ++k) {
+    const Candidate& c = candidates[k];
+    if (!c.x || c.x->empty()) continue;
+    const bool ok = std::isfinite(c.f) && problem.acceptable(c.x->data());
+    const Candidate& b = candidates[best];
+    const bool b_empty = !b.x || b.x->empty();
+    if (b_empty || (ok && !best_ok) || (ok == best_ok && c.f < b.f)) {
+      best = k;
+      best_ok = ok;
+    }
+  }
+  return best;
+}
+
 int hardware_threads() {
   const unsigned n = std::thread::hardware_concurrency();
   return n == 0 ? 1 : static_cast<int>(n);

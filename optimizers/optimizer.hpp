@@ -70,6 +70,15 @@ class Optimizer {
   virtual Result minimize(const Problem& problem, const RunOptions& options) const = 0;
 };
 
+// Choosing between finished candidates: a point that passes the problem's
+// verification (Problem::acceptable) beats one that does not; between equals,
+// the lower paper fitness wins. Returns the index of the best (first on ties).
+struct Candidate {
+  const std::vector<double>* x;
+  double f;
+};
+size_t pick_best(const Problem& problem, const std::vector<Candidate>& candidates);
+
 // Looks up a solver-specific parameter, failing with an InputError that names
 // the parameter and the value when it does not parse.
 double param_number(const RunOptions& o, const std::string& key, double fallback);

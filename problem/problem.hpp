@@ -72,6 +72,12 @@ class Problem {
     evaluate_smooth(x, objective, gradient, constraints, jacobian);
   }
 
+  // Whether x passes the problem's own trust check (for the trajectory
+  // problem: the dense-grid verification of torque and clearance). Not an
+  // evaluation: uncounted, and much dearer than one; solvers call it only to
+  // choose between finished candidates. Default: every point passes.
+  virtual bool acceptable(const double* x) const { return true; }
+
   EvalCounts counts() const {
     return {counts_.fitness.load(), counts_.objective.load(), counts_.gradient.load(),
             counts_.constraints.load(), counts_.jacobian.load()};

@@ -58,7 +58,7 @@ struct Scenario {
   double clearance_tolerance = 0;  // feasible: min clearance >= this [m]
 
   // Smooth constrained form (for gradient solvers).
-  double clearance_margin = 0.02;  // clearance >= radius + margin [m]
+  double clearance_margin = 0.005;  // clearance >= radius + margin [m]
   double torque_margin = 0.0;      // |tau| <= (1 - margin) tau_max
   double smoothing = 1e-4;         // |d| ~ sqrt(d^2 + s^2) - s
 

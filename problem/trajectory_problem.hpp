@@ -73,6 +73,7 @@ class TrajectoryProblem final : public Problem {
   // Uncounted evaluations for reporting.
   Criteria criteria(const double* x) const;
   Verification verify(const double* x) const;
+  bool acceptable(const double* x) const override { return verify(x).feasible; }
   Plan plan(const double* x) const;
   std::vector<Sample> dense_samples(const double* x) const;  // verification grid
 

@@ -221,3 +221,30 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
     EXPECT_LT(polished[2], table1) << scenario;
   }
 }
+
+// A verified point beats an unverified one whatever their fitness; among
+// equals the lower fitness wins.
+TEST(PickBest, VerifiedFirstThenFitness) {
+  struct Half : DiskRosenbrock {
+    bool acceptable(const double* x) const override { return x[0] > 0; }
+  } p;
+  const std::vector<double> a{-1, 0}, b{1, 0}, c{2, 0}, none;
+  EXPECT_EQ(pick_best(p, {{&a, 1.0}, {&b, 5.0}}), 1u);
+  EXPECT_EQ(pick_best(p, {{&b, 5.0}, {&c, 4.0}}), 1u);
+  EXPECT_EQ(pick_best(p, {{&a, 3.0}, {&a, 2.0}}), 1u);
+  EXPECT_EQ(pick_best(p, {{&none, 0.0}, {&a, 2.0}}), 1u);
+  EXPECT_EQ(pick_best(p, {{&b, INFINITY}, {&a, 2.0}}), 1u);  // +inf is never verified
+}
+
+// CMA-ES lands on a trajectory that grazes the obstacle between samples;
+// Ipopt's polish with the clearance margin turns it into a verified one.
+TEST(Chain, PolishRepairsAnUnverifiedStart) {
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  RunOptions o;
+  o.seed = 1;
+  const Result r = run_spec(default_registry(), "pagmo:cmaes>ipopt", p, o);
+  ASSERT_EQ(r.stages.size(), 2u);
+  EXPECT_FALSE(p.verify(r.stages[0].x.data()).feasible);
+  EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.stages[1].message;
+  EXPECT_GE(p.verify(r.x.data()).min_clearance, 0.0);
+}

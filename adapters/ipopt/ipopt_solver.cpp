@@ -213,21 +213,24 @@ class IpoptSolver final : public Optimizer {
     Result r;
     r.solver = name();
     r.budget = budget;
-    r.x = start;
-    r.f = f_start;
-    nlp->tracker().observe(start.data(), f_start);
-    if (!nlp->final_x_.empty()) nlp->tracker().observe(nlp->final_x_.data(),
-                                                       problem.fitness(nlp->final_x_.data()));
-    nlp->tracker().fill(r);  // the best of start, final and feasible iterates
+    // Candidates: the start, Ipopt's final point, the best feasible iterate.
+    Result tracked;
+    nlp->tracker().fill(tracked);
+    const std::vector<double>& fin = nlp->final_x_;
+    const double f_final = fin.empty() ? INFINITY : problem.fitness(fin.data());
+    const size_t pick = pick_best(problem, {{&start, f_start}, {&fin, f_final},
+                                            {&tracked.x, tracked.f}});
+    const std::vector<double>& chosen = pick == 0 ? start : pick == 1 ? fin : tracked.x;
+    r.x = chosen;
+    r.f = pick == 0 ? f_start : pick == 1 ? f_final : tracked.f;
+    r.history = tracked.history;
     const bool solved = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
-    const bool improved = r.f < f_start;
     std::string msg = std::string("Ipopt ") + status_name(st) + " after " +
                       std::to_string(nlp->iterations_) + " iterations";
-    if (!improved) {
-      r.x = start;
-      r.f = f_start;
-      msg += "; no improvement in paper fitness, start kept";
-    }
+    if (pick == 0)
+      msg += "; no verified improvement in paper fitness, start kept";
+    else if (!(r.f < f_start))
+      msg += "; the start fails verification, the verified polished point is kept";
     if (st == Ipopt::User_Requested_Stop)
       r.status = Status::budget_exhausted;
     else if (st == Ipopt::Maximum_Iterations_Exceeded)
