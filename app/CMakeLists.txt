@@ -1,5 +1,5 @@
 # armplan::app: output formats; the armplan command.
-add_library(armplan_app report.cpp)
+add_library(armplan_app report.cpp plot.cpp)
 add_library(armplan::app ALIAS armplan_app)
 target_link_libraries(armplan_app PUBLIC armplan::problem armplan::problem_io armplan::optimizers
                       nlohmann_json::nlohmann_json)

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "adapters/solvers.hpp"
+#include "app/plot.hpp"
 #include "app/report.hpp"
 #include "bench/bench.hpp"
 #include "optimizers/chain.hpp"
@@ -39,7 +40,19 @@ struct SolveArgs {
   std::string out;
   std::vector<std::string> params;
   int polish_top = 1;
+  bool plot = false;
 };
+
+void print_plot_report(const PlotReport& rep, const std::string& dir) {
+  if (rep.gnuplot) {
+    std::cout << "figures   ";
+    for (size_t k = 0; k < rep.figures.size(); ++k) std::cout << (k ? ", " : "") << rep.figures[k];
+    std::cout << " in " << dir << "\n";
+  } else {
+    std::cout << "figures   gnuplot not found: wrote the data and the .gp scripts to " << dir
+              << " (install gnuplot-nox, then run gnuplot on each script there)\n";
+  }
+}
 
 int cmd_solve(const SolveArgs& a) {
   const Scenario scenario = resolve_scenario(a.scenario);
@@ -69,6 +82,51 @@ int cmd_solve(const SolveArgs& a) {
             << "; wall time " << std::fixed << std::setprecision(3) << r.wall_time_s << " s\n"
             << "wrote     " << (out.path() / "solution.json").string() << ", "
             << (out.path() / "trajectory.csv").string() << "\n";
+  if (a.plot)
+    print_plot_report(plot_solution(problem, r.x, scenario.name + ", " + a.solver + ", seed " +
+                                                      std::to_string(a.seed),
+                                    out.path().string()),
+                      out.path().string());
+  return 0;
+}
+
+struct PlotArgs {
+  std::string path, out;
+  int snapshots = 11, frames = 60;
+};
+
+int cmd_plot(const PlotArgs& a) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(a.path, ec)) {
+    const std::string out = a.out.empty() ? (fs::path(a.path) / "figures").string() : a.out;
+    print_plot_report(plot_bench(a.path, out), out);
+    return 0;
+  }
+  std::ifstream in(a.path);
+  if (!in) throw InputError("plot: '" + a.path + "' is neither a bench folder nor a readable solution.json");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError("solution file '" + a.path + "': not valid JSON (" + e.what() + ")");
+  }
+  if (!j.contains("x") || !j.contains("scenario_definition"))
+    throw InputError("solution file '" + a.path + "': fields 'x' and 'scenario_definition' are required");
+  const Scenario scenario = parse_scenario_yaml(j["scenario_definition"].get<std::string>(),
+                                                a.path + " (scenario_definition)");
+  const TrajectoryProblem problem(scenario);
+  const auto x = j["x"].get<std::vector<double>>();
+  if (static_cast<int>(x.size()) != problem.dimension())
+    throw InputError("solution file '" + a.path + "': field 'x': expected " +
+                     std::to_string(problem.dimension()) + " genes, got " + std::to_string(x.size()));
+  const std::string out = a.out.empty() ? fs::path(a.path).parent_path().string() : a.out;
+  PlotOptions po;
+  po.snapshots = a.snapshots;
+  po.frames = a.frames;
+  const std::string title = scenario.name + ", " + j.value("solver", std::string("?")) + ", seed " +
+                            std::to_string(j.value("seed", 0));
+  print_plot_report(plot_solution(problem, x, title, out.empty() ? "." : out, po), out.empty() ? "." : out);
   return 0;
 }
 
@@ -163,6 +221,12 @@ int cmd_paper(const PaperArgs& a) {
   };
   const Paper paper[] = {{"paper-free", 2.76, 1.91, 3.28, 13.14},
                          {"paper-obstacle", 7.23, 5.78, 3.42, 25.63}};
+  struct Figure {
+    std::string tag, title;
+    std::vector<double> x;
+    std::string scenario;
+  };
+  std::vector<Figure> figures;
   std::ostringstream table;
   table << "| scenario | source | runs feasible | fitness f | t_T (s) | f_q (rad) | f_c (m) | f_ot | time/run (s) |\n"
         << "|---|---|---|---|---|---|---|---|---|\n";
@@ -175,6 +239,7 @@ int cmd_paper(const PaperArgs& a) {
       struct Run {
         Report rep;
         Result res;
+        int seed;
       };
       std::vector<Run> runs;
       for (int seed = 1; seed <= a.seeds; ++seed) {
@@ -183,7 +248,7 @@ int cmd_paper(const PaperArgs& a) {
         o.threads = a.threads > 0 ? a.threads : hardware_threads();
         o.polish_top = a.polish_top;
         Result r = run_spec(registry, solver, problem, o);
-        runs.push_back({evaluate_report(problem, r.x), std::move(r)});
+        runs.push_back({evaluate_report(problem, r.x), std::move(r), seed});
         std::cerr << "\r" << p.scenario << " " << solver << ": seed " << seed << "/" << a.seeds
                   << std::flush;
       }
@@ -209,13 +274,18 @@ int cmd_paper(const PaperArgs& a) {
       row("worst", runs.back());
       if (out) {
         std::string tag = p.scenario + std::string("_") + solver;
+        std::replace(tag.begin(), tag.end(), '/', '-');
         std::replace(tag.begin(), tag.end(), '>', '+');
         std::replace(tag.begin(), tag.end(), ':', '-');
         const nlohmann::ordered_json sol =
-            solution_json(problem, p.scenario, solver, runs.front().res.x.empty() ? 0 : 0,
-                          runs.front().res);
+            solution_json(problem, p.scenario, solver,
+                          static_cast<std::uint64_t>(runs.front().seed), runs.front().res);
         out->stage(tag + "_best.json", sol.dump(2) + "\n");
         out->stage(tag + "_best.csv", trajectory_csv(problem, runs.front().res.x));
+        figures.push_back({tag, p.scenario + std::string(", ") + solver + ", seed " +
+                                    std::to_string(runs.front().seed) + " (best of " +
+                                    std::to_string(a.seeds) + ")",
+                           runs.front().res.x, p.scenario});
       }
     }
   }
@@ -225,6 +295,11 @@ int cmd_paper(const PaperArgs& a) {
     out->stage("paper-table.md", table.str());
     out->commit();
     std::cout << "\nwrote " << out->path().string() << "/paper-table.md and the best runs\n";
+    for (const Figure& f : figures) {
+      const std::string dir = (out->path() / "figures" / f.tag).string();
+      const TrajectoryProblem problem(*builtin_scenario(f.scenario));
+      print_plot_report(plot_solution(problem, f.x, f.title, dir), dir);
+    }
   }
   return 0;
 }
@@ -308,6 +383,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   solve->add_option("--out", sa.out, "output folder")->required();
   solve->add_option("--param", sa.params, "solver setting KEY=VALUE (repeatable)");
+  solve->add_flag("--plot", sa.plot, "also draw the solution's figures into --out");
   solve->add_option("--polish-top", sa.polish_top,
                     "in a chain, polish the K best distinct candidates of the stage before")
       ->check(CLI::PositiveNumber);
@@ -325,6 +401,13 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", pa.threads, "threads (default: all cores)")->check(CLI::PositiveNumber);
   paper->add_option("--out", pa.out, "folder for the table and the best runs");
   paper->add_option("--polish-top", pa.polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
+
+  PlotArgs pl;
+  auto* plot = app.add_subcommand("plot", "figures of a solution.json or of a bench folder");
+  plot->add_option("path", pl.path, "DIR/solution.json or a bench folder")->required();
+  plot->add_option("--out", pl.out, "folder for the figures (default: beside the solution, DIR/figures for a bench)");
+  plot->add_option("--snapshots", pl.snapshots, "arm snapshots on the path")->check(CLI::Range(2, 200))->capture_default_str();
+  plot->add_option("--frames", pl.frames, "frames of the GIF")->check(CLI::Range(2, 1000))->capture_default_str();
 
   BenchArgs ba;
   auto* bench = app.add_subcommand("bench", "solvers x scenarios x seeds, COCO-style tables");
@@ -352,6 +435,7 @@ int main(int argc, char** argv) {
     if (*list) return cmd_list();
     if (*paper) return cmd_paper(pa);
     if (*bench) return cmd_bench(ba);
+    if (*plot) return cmd_plot(pl);
   } catch (const InputError& e) {
     std::cerr << "armplan: error: " << e.what() << "\n";
     return 2;

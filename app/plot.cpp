@@ -1,0 +1,364 @@
+#include "app/plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "problem/scenario.hpp"
+
+namespace armplan {
+namespace fs = std::filesystem;
+namespace {
+
+const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+                         "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+const char* color(int k) { return kColors[k % 10]; }
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  if (!f) throw InputError("--out '" + p.parent_path().string() + "': cannot write " +
+                           p.filename().string());
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+
+// Header of a script that draws one figure as SVG, then PNG.
+std::string terminals(const std::string& stem, int w, int h, const std::string& body) {
+  std::ostringstream os;
+  os << "# Written by armplan plot; run with: gnuplot " << stem << ".gp\n"
+     << "set terminal svg size " << w << "," << h << " dynamic enhanced font 'Sans,12'\n"
+     << "set output '" << stem << ".svg'\n"
+     << body << "set terminal pngcairo size " << w << "," << h << " enhanced font 'Sans,11'\n"
+     << "set output '" << stem << ".png'\nreplot\nunset output\n";
+  return os.str();
+}
+
+void run_gnuplot(const fs::path& dir, const std::string& script, PlotReport& rep) {
+  const fs::path err = dir / ".gnuplot-stderr.txt";
+  const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(script) + " 2> " +
+                          quote(err.string());
+  const int rc = std::system(cmd.c_str());
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::error_code ec;
+  fs::remove(err, ec);
+  if (rc != 0)
+    throw std::runtime_error("gnuplot failed on " + (dir / script).string() + ": " + ss.str());
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "NaN";
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+
+}  // namespace
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<double>& x,
+                         const std::string& title, const std::string& dir_name,
+                         const PlotOptions& opt) {
+  const fs::path dir = dir_name;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InputError("--out '" + dir_name + "': cannot create the folder");
+  const Scenario& s = problem.scenario();
+  const int n = problem.layout().joints;
+  const Plan plan = problem.plan(x.data());
+  if (!plan.reachable) throw InputError("the solution's final posture is out of reach: nothing to plot");
+  const std::vector<Sample> samples = problem.dense_samples(x.data());
+  const Trajectory<double>& traj = *plan.trajectory;
+
+  // motion.dat: t, q1..qn, qd1..qn, tau1..taun
+  std::ostringstream motion, path;
+  motion << "# t";
+  for (const char* p : {"q", "qd", "tau"})
+    for (int i = 1; i <= n; ++i) motion << " " << p << i;
+  motion << "\n";
+  path << "# x y (end effector)\n";
+  for (const Sample& sm : samples) {
+    motion << num(sm.t);
+    for (double v : sm.q) motion << " " << num(v);
+    for (double v : sm.qd) motion << " " << num(v);
+    for (double v : sm.tau) motion << " " << num(v);
+    motion << "\n";
+    path << num(sm.x) << " " << num(sm.y) << "\n";
+  }
+  write(dir / "motion.dat", motion.str());
+  write(dir / "path.dat", path.str());
+
+  // Arm configuration at time t: base, joint 1..n.
+  auto arm_at = [&](double t) {
+    std::vector<double> q(n);
+    traj.evaluate_at(t, q.data(), nullptr, nullptr);
+    std::vector<Vec2<double>> p(n);
+    forward_kinematics(s.robot, q.data(), p.data());
+    std::ostringstream os;
+    os << "0 0\n";
+    for (const auto& v : p) os << num(v.x) << " " << num(v.y) << "\n";
+    return os.str();
+  };
+  const double total = traj.total_duration();
+  std::ostringstream arm, anim;
+  const int K = std::max(2, opt.snapshots);
+  for (int k = 0; k < K; ++k) arm << "# snapshot " << k << "\n" << arm_at(total * k / (K - 1)) << "\n\n";
+  const int F = std::max(2, opt.frames);
+  for (int k = 0; k < F; ++k) anim << "# frame " << k << "\n" << arm_at(total * k / (F - 1)) << "\n\n";
+  write(dir / "arm.dat", arm.str());
+  write(dir / "anim.dat", anim.str());
+
+  std::ostringstream obs;
+  obs << "# x y radius\n";
+  for (const Circle& c : s.obstacles) obs << num(c.x) << " " << num(c.y) << " " << num(c.radius) << "\n";
+  write(dir / "obstacles.dat", obs.str());
+
+  // Via points: time, end-effector position, q, qd, tau.
+  std::ostringstream via;
+  via << "# t x y q1..qn qd1..qn tau1..taun at each via point\n";
+  double t_via = 0;
+  std::vector<double> via_times;
+  for (int v = 0; v < s.via_points; ++v) {
+    t_via += traj.duration(v);
+    via_times.push_back(t_via);
+    std::vector<double> q(n), qd(n), qdd(n), tau(n);
+    traj.evaluate(v + 1, 0.0, q.data(), qd.data(), qdd.data());
+    inverse_dynamics(s.robot, q.data(), qd.data(), qdd.data(), tau.data());
+    std::vector<Vec2<double>> p(n);
+    forward_kinematics(s.robot, q.data(), p.data());
+    via << num(t_via) << " " << num(p[n - 1].x) << " " << num(p[n - 1].y);
+    for (auto* vec : {&q, &qd, &tau})
+      for (double e : *vec) via << " " << num(e);
+    via << "\n";
+  }
+  write(dir / "via.dat", via.str());
+
+  // Plot ranges: the arm's reach and the obstacles, with a margin.
+  double lo_x = -s.robot.reach(), hi_x = s.robot.reach(), lo_y = -s.robot.reach(), hi_y = s.robot.reach();
+  const double pad = 0.1 * s.robot.reach();
+
+  PlotReport rep;
+  std::ostringstream gp;
+  const std::string esc_title = quote(title);
+  // Cartesian path (figs. 4 and 8).
+  gp << "set title " << esc_title << "\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
+     << "set xrange [" << lo_x - pad << ":" << hi_x + pad << "]\nset yrange [" << lo_y - pad << ":"
+     << hi_y + pad << "]\nset grid\nset key top left box opaque\n"
+     << "K = " << K << "\nplot ";
+  if (!s.obstacles.empty())
+    gp << "'obstacles.dat' using 1:2:3 with circles fs transparent solid 0.35 lc rgb '#d62728' "
+          "title 'obstacle', \\\n     ";
+  gp << "for [k=0:K-1] 'arm.dat' index k using 1:2 with linespoints lw 1.5 pt 7 ps 0.6 lc rgb "
+        "'#7f7f7f' title (k == 0 ? 'arm snapshots' : ''), \\\n"
+     << "     'path.dat' using 1:2 with lines lw 2.5 lc rgb '#1f77b4' title 'end-effector path'";
+  if (s.via_points > 0)
+    gp << ", \\\n     'via.dat' using 2:3 with points pt 7 ps 1.6 lc rgb 'black' title 'via point'";
+  gp << "\n";
+  write(dir / "path.gp", terminals("path", 720, 640, gp.str()));
+
+  auto time_plot = [&](const std::string& stem, const std::string& ylabel, int first_col,
+                       int via_col, const std::string& name, bool limits) {
+    std::ostringstream g;
+    g << "set title " << esc_title << "\nset xrange [0:" << num(total) << "]\nset xlabel 't (s)'\nset ylabel '" << ylabel
+      << "'\nset grid\nset key outside right\n";
+    for (double tv : via_times)
+      g << "set arrow from " << num(tv) << ", graph 0 to " << num(tv)
+        << ", graph 1 nohead dt 2 lc rgb 'black'\n";
+    g << "plot ";
+    for (int i = 0; i < n; ++i) {
+      g << (i ? ", \\\n     " : "") << "'motion.dat' using 1:" << first_col + i
+        << " with lines lw 2 lc rgb '" << color(i) << "' title '" << name << "_" << i + 1 << "'";
+      if (limits) {
+        const double L = s.robot.torque_limits[i];
+        g << ", \\\n     " << num(L) << " with lines dt 2 lc rgb '" << color(i) << "' title '|tau_"
+          << i + 1 << "| limit', \\\n     " << num(-L) << " with lines dt 2 lc rgb '" << color(i)
+          << "' notitle";
+      }
+    }
+    if (s.via_points > 0)
+      g << ", \\\n     for [i=0:" << n - 1 << "] 'via.dat' using 1:(column(" << via_col
+        << " + i)) with points pt 7 ps 1.3 lc rgb 'black' title (i == 0 ? 'via point' : '')";
+    g << "\n";
+    write(dir / (stem + ".gp"), terminals(stem, 860, 480, g.str()));
+  };
+  time_plot("angles", "joint angle (rad)", 2, 4, "q", false);             // figs. 5, 9
+  time_plot("velocities", "joint velocity (rad/s)", 2 + n, 4 + n, "qd", false);  // figs. 6, 10
+  time_plot("torques", "joint torque (Nm)", 2 + 2 * n, 4 + 2 * n, "tau", true);  // figs. 7, 11
+
+  std::ostringstream a;
+  a << "# Written by armplan plot; run with: gnuplot animation.gp\n"
+    << "set terminal gif animate delay 6 size 520,480 font 'Sans,10'\nset output 'arm.gif'\n"
+    << "set size ratio -1\nset xrange [" << lo_x - pad << ":" << hi_x + pad << "]\nset yrange ["
+    << lo_y - pad << ":" << hi_y + pad << "]\nset grid\nunset key\nset title " << esc_title << "\n"
+    << "do for [k=0:" << F - 1 << "] {\n  plot ";
+  if (!s.obstacles.empty())
+    a << "'obstacles.dat' using 1:2:3 with circles fs solid 0.35 lc rgb '#d62728', ";
+  a << "'path.dat' using 1:2 with lines lc rgb '#9ecae1' lw 2, 'anim.dat' index k using 1:2 with "
+       "linespoints lw 3 pt 7 ps 1 lc rgb '#1f4e79'\n}\nunset output\n";
+  write(dir / "animation.gp", a.str());
+
+  rep.scripts = {"path.gp", "angles.gp", "velocities.gp", "torques.gp", "animation.gp"};
+  if (have_gnuplot()) {
+    rep.gnuplot = true;
+    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc, rep);
+    rep.figures = {"path.svg", "path.png", "angles.svg", "angles.png", "velocities.svg",
+                   "velocities.png", "torques.svg", "torques.png", "arm.gif"};
+  }
+  return rep;
+}
+
+PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) {
+  const fs::path in = bench_dir, dir = out_dir;
+  for (const char* f : {"convergence.csv", "ecdf.csv", "runs.csv"})
+    if (!fs::exists(in / f))
+      throw InputError("'" + bench_dir + "' is not a bench folder: " + f + " is missing");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw InputError("--out '" + out_dir + "': cannot create the folder");
+
+  auto read_csv = [&](const char* name) {
+    std::ifstream f(in / name);
+    std::vector<std::vector<std::string>> rows;
+    std::string line;
+    std::getline(f, line);  // header
+    while (std::getline(f, line)) {
+      std::vector<std::string> cells;
+      std::string cell;
+      bool quoted = false;
+      for (char c : line) {
+        if (c == '"') quoted = !quoted;
+        else if (c == ',' && !quoted) {
+          cells.push_back(cell);
+          cell.clear();
+        } else cell += c;
+      }
+      cells.push_back(cell);
+      rows.push_back(cells);
+    }
+    return rows;
+  };
+  auto to_num = [](const std::string& s) -> double {
+    if (s == "inf" || s == "-" || s.empty()) return NAN;
+    try { return std::stod(s); } catch (...) { return NAN; }
+  };
+
+  // scenario -> solver order and rows
+  std::map<std::string, std::vector<std::string>> solvers;
+  std::map<std::string, std::map<std::string, std::vector<std::vector<std::string>>>> conv, ecdf;
+  std::vector<std::string> scen_order;
+  for (auto& r : read_csv("convergence.csv")) {
+    if (r.size() < 6) continue;
+    if (!conv.count(r[0])) scen_order.push_back(r[0]);
+    auto& lst = solvers[r[0]];
+    if (std::find(lst.begin(), lst.end(), r[1]) == lst.end()) lst.push_back(r[1]);
+    conv[r[0]][r[1]].push_back(r);
+  }
+  for (auto& r : read_csv("ecdf.csv"))
+    if (r.size() >= 4) ecdf[r[0]][r[1]].push_back(r);
+  // criteria medians over feasible runs
+  std::map<std::string, std::map<std::string, std::vector<std::array<double, 3>>>> crit;
+  for (auto& r : read_csv("runs.csv")) {
+    if (r.size() < 11 || r[10] != "1") continue;
+    crit[r[0]][r[1]].push_back({to_num(r[8]), to_num(r[6]), to_num(r[7])});
+  }
+
+  PlotReport rep;
+  const std::map<std::string, std::array<double, 3>> paper = {{"paper-free", {2.76, 1.91, 3.28}},
+                                                               {"paper-obstacle", {7.23, 5.78, 3.42}}};
+  for (const std::string& scen : scen_order) {
+    const auto& names = solvers[scen];
+    std::string tag = scen;
+    std::replace_if(tag.begin(), tag.end(), [](char c) { return !std::isalnum(static_cast<unsigned char>(c)) && c != '-'; }, '_');
+    std::ostringstream cd, ed, bd, arr;
+    arr << "array S[" << names.size() << "] = [";
+    for (size_t k = 0; k < names.size(); ++k) {
+      arr << (k ? ", " : "") << quote(names[k]);
+      cd << "# " << names[k] << ": evaluations q25 median q75\n";
+      for (auto& r : conv[scen][names[k]])
+        cd << r[2] << " " << num(to_num(r[3])) << " " << num(to_num(r[4])) << " " << num(to_num(r[5])) << "\n";
+      cd << "\n\n";
+      ed << "# " << names[k] << ": evaluations fraction\n";
+      for (auto& r : ecdf[scen][names[k]]) ed << r[2] << " " << r[3] << "\n";
+      ed << "\n\n";
+    }
+    arr << "]\ndash(k) = 1 + int((k - 1) / 8)\n";
+    double lowest = INFINITY;
+    for (const std::string& nm : names)
+      for (auto& r : conv[scen][nm]) lowest = std::min(lowest, to_num(r[4]) > 0 ? to_num(r[4]) : INFINITY);
+    if (!std::isfinite(lowest)) lowest = 1;
+    bd << "# solver t_T f_q f_c (medians over the feasible runs)\n";
+    if (paper.count(scen))
+      bd << quote("paper Table 1") << " " << paper.at(scen)[0] << " " << paper.at(scen)[1] << " "
+         << paper.at(scen)[2] << "\n";
+    for (const std::string& nm : names) {
+      auto v = crit[scen][nm];
+      if (v.empty()) continue;
+      std::array<double, 3> med{};
+      for (int c = 0; c < 3; ++c) {
+        std::vector<double> col;
+        for (auto& e : v) col.push_back(e[c]);
+        std::sort(col.begin(), col.end());
+        const size_t m = col.size();
+        med[c] = m % 2 ? col[m / 2] : 0.5 * (col[m / 2 - 1] + col[m / 2]);
+      }
+      bd << quote(nm) << " " << num(med[0]) << " " << num(med[1]) << " " << num(med[2]) << "\n";
+    }
+    write(dir / ("convergence_" + tag + ".dat"), cd.str());
+    write(dir / ("ecdf_" + tag + ".dat"), ed.str());
+    write(dir / ("criteria_" + tag + ".dat"), bd.str());
+    const std::string N = std::to_string(names.size());
+    std::ostringstream g1;
+    g1 << arr.str() << "set title 'convergence on " << scen
+       << ": best-so-far paper fitness, median and quartiles over seeds'\n"
+       << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'paper fitness'\nset grid\n"
+       << "set key outside right noenhanced\nset yrange [" << num(0.97 * lowest) << ":" << num(2.5 * lowest) << "]\n"
+       << "plot for [k=1:" << N << "] 'convergence_" << tag << ".dat' index (k-1) using 1:2:4 with "
+          "filledcurves fs transparent solid 0.10 noborder lc k notitle, \\\n"
+       << "     for [k=1:" << N << "] 'convergence_" << tag
+       << ".dat' index (k-1) using 1:3 with lines lw 2 lc k dt dash(k) title S[k]\n";
+    write(dir / ("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str()));
+    std::ostringstream g2;
+    g2 << arr.str() << "set title 'runtime ECDF on " << scen
+       << ": 16 targets f_{ref} (1 + 10^{-3..0})'\n"
+       << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'fraction of (run, target) pairs reached'\n"
+       << "set yrange [0:1]\nset grid\nset key outside right noenhanced\n"
+       << "plot for [k=1:" << N << "] 'ecdf_" << tag << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
+    write(dir / ("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str()));
+    std::ostringstream g3;
+    g3 << "set title \"criteria on " << scen << " (medians over feasible runs), cf. the paper's fig. 12\"\n"
+       << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
+       << "set boxwidth 0.9\nset xtics rotate by -40 left noenhanced\nset grid ytics\nset key top right\n"
+       << "set ylabel 'value'\nset yrange [0:*]\nset bmargin 10\nset rmargin 8\n"
+       << "plot 'criteria_" << tag << ".dat' using 2:xtic(1) title 't_T (s)', '' using 3 title 'f_q (rad)', "
+          "'' using 4 title 'f_c (m)'\n";
+    write(dir / ("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str()));
+    for (const char* k : {"convergence_", "ecdf_", "criteria_"}) {
+      rep.scripts.push_back(k + tag + ".gp");
+      rep.figures.push_back(k + tag + ".svg");
+      rep.figures.push_back(k + tag + ".png");
+    }
+  }
+  if (have_gnuplot()) {
+    rep.gnuplot = true;
+    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc, rep);
+  } else {
+    rep.figures.clear();
+  }
+  return rep;
+}
+
+}  // namespace armplan

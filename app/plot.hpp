@@ -1,0 +1,39 @@
+// Figures with gnuplot: beside each figure its data and its .gp script, so a
+// user can restyle it. Without gnuplot the data and scripts are still written.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "problem/trajectory_problem.hpp"
+
+namespace armplan {
+
+struct PlotOptions {
+  int snapshots = 11;  // arm snapshots on the Cartesian path
+  int frames = 60;     // frames of the animated GIF
+};
+
+struct PlotReport {
+  std::vector<std::string> figures;  // written figure files
+  std::vector<std::string> scripts;
+  bool gnuplot = false;              // whether gnuplot was found and ran
+};
+
+// The paper's figures for one solution (figs. 4-11): Cartesian path with
+// arm snapshots and obstacles to scale; joint angles, velocities and torques
+// against time with the via points marked and the torque limits drawn; an
+// animated GIF. Files go to `dir`.
+PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<double>& x,
+                         const std::string& title, const std::string& dir,
+                         const PlotOptions& options = {});
+
+// The bench figures from a bench folder: convergence (median and quartile
+// band per solver), the ECDF of runtimes to the targets, and a bar chart of
+// the criteria (median over feasible runs) like the paper's fig. 12.
+PlotReport plot_bench(const std::string& bench_dir, const std::string& dir);
+
+// Whether gnuplot is on the PATH.
+bool have_gnuplot();
+
+}  // namespace armplan

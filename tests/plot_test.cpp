@@ -1,0 +1,133 @@
+// Figures: every file is produced and non-empty, the Cartesian path's SVG
+// holds the obstacle and one polyline per arm snapshot, gnuplot runs every
+// script cleanly, and without gnuplot the data and scripts are still written.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "app/plot.hpp"
+#include "bench/bench.hpp"
+#include "problem/trajectory_problem.hpp"
+
+using namespace armplan;
+namespace fs = std::filesystem;
+
+namespace {
+// A verified point of paper-obstacle (ga>ipopt).
+const std::vector<double> kX = {0.2765, 1.7234, 0.3848, -2.4133, -0.5448,
+                                0.5390, 0.5849, 3.5543, 1.9621};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("armplan-plot-" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  return p;
+}
+
+// Distinct plotted series in a gnuplot SVG (each has a group id gnuplot_plot_N).
+int series(const std::string& svg) {
+  std::set<std::string> ids;
+  const std::regex re("<g id=\"gnuplot_plot_([0-9]+)[a-z]?\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it)
+    ids.insert((*it)[1]);
+  return static_cast<int>(ids.size());
+}
+
+int count(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(Plot, SolutionFigures) {
+  ASSERT_TRUE(have_gnuplot()) << "the test suite needs gnuplot (gnuplot-nox)";
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  const fs::path dir = fresh("solution");
+  PlotOptions o;
+  o.snapshots = 7;
+  const PlotReport rep = plot_solution(p, kX, "test", dir.string(), o);
+  EXPECT_TRUE(rep.gnuplot);
+  for (const char* f : {"path.svg", "path.png", "angles.svg", "angles.png", "velocities.svg",
+                        "velocities.png", "torques.svg", "torques.png", "arm.gif", "path.gp",
+                        "angles.gp", "velocities.gp", "torques.gp", "animation.gp", "motion.dat",
+                        "path.dat", "arm.dat", "anim.dat", "via.dat", "obstacles.dat"}) {
+    ASSERT_TRUE(fs::exists(dir / f)) << f;
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+  }
+  // PNG and GIF signatures.
+  EXPECT_EQ(slurp(dir / "path.png").substr(1, 3), "PNG");
+  EXPECT_EQ(slurp(dir / "arm.gif").substr(0, 3), "GIF");
+  const std::string svg = slurp(dir / "path.svg");
+  EXPECT_NE(svg.find(">obstacle<"), std::string::npos);      // key entry of the obstacle
+  EXPECT_NE(svg.find(">arm snapshots<"), std::string::npos);
+  // gnuplot gives every plotted series its own group: obstacle + 7 snapshots
+  // + path + via point.
+  EXPECT_EQ(series(svg), 1 + 7 + 1 + 1) << "series in path.svg";
+  // Data: 7 snapshots of base + 3 joints; the via point at t1 on the path.
+  EXPECT_EQ(count(slurp(dir / "arm.dat"), "# snapshot"), 7);
+  std::istringstream via(slurp(dir / "via.dat"));
+  std::string header;
+  std::getline(via, header);
+  double t, x, y;
+  via >> t >> x >> y;
+  EXPECT_NEAR(t, kX[7], 1e-9);
+  // Torque figure draws the limits of the three joints.
+  const std::string tg = slurp(dir / "torques.gp");
+  for (const char* lim : {" 45 with lines", " -45 with lines", " 20 with lines", " 5 with lines"})
+    EXPECT_NE(tg.find(lim), std::string::npos) << lim;
+  // Every script runs again by hand without an error or a warning (gnuplot
+  // only reports the number of GIF frames).
+  for (const std::string& s : rep.scripts) {
+    const std::string cmd = "cd '" + dir.string() + "' && gnuplot '" + s + "' 2> stderr.txt";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << s;
+    const std::string err = slurp(dir / "stderr.txt");
+    EXPECT_TRUE(err.empty() || err == "60 frames in animation sequence\n") << s << ": " << err;
+  }
+}
+
+TEST(Plot, FreeWorkspaceHasNoObstacleSeries) {
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  const std::vector<double> x = {1.82, 1.33, -0.41, -2.93, 0.26, 0.21, 0.14, 4.44, 1.14};
+  const fs::path dir = fresh("free");
+  plot_solution(p, x, "free", dir.string());
+  const std::string svg = slurp(dir / "path.svg");
+  EXPECT_EQ(svg.find(">obstacle<"), std::string::npos);
+  EXPECT_EQ(series(svg), 11 + 1 + 1);
+}
+
+TEST(Plot, BenchFigures) {
+  const fs::path bdir = fresh("bench");
+  bench::Config c;
+  c.scenarios = {"paper-free", "paper-obstacle"};
+  c.solvers = {"ga", "random"};
+  c.seeds = 2;
+  c.budget = 1000;
+  c.out = bdir.string();
+  std::ostringstream sink;
+  bench::run(c, sink);
+  const fs::path dir = bdir / "figures";
+  const PlotReport rep = plot_bench(bdir.string(), dir.string());
+  ASSERT_EQ(rep.figures.size(), 12u);
+  for (const std::string& f : rep.figures) {
+    ASSERT_TRUE(fs::exists(dir / f)) << f;
+    EXPECT_GT(fs::file_size(dir / f), 0u) << f;
+  }
+  const std::string svg = slurp(dir / "convergence_paper-free.svg");
+  EXPECT_NE(svg.find(">ga<"), std::string::npos);
+  EXPECT_NE(svg.find(">random<"), std::string::npos);
+  const std::string crit = slurp(dir / "criteria_paper-obstacle.dat");
+  EXPECT_NE(crit.find("\"paper Table 1\" 7.23 5.78 3.42"), std::string::npos) << crit;
+  EXPECT_THROW(plot_bench(fresh("empty").string(), dir.string()), InputError);
+}
