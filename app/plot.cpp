@@ -44,7 +44,8 @@ std::string terminals(const std::string& stem, int w, int h, const std::string& 
   return os.str();
 }
 
-void run_gnuplot(const fs::path& dir, const std::string& script, PlotReport& rep) {
+void run_gnuplot(const fs::path& rel, const std::string& script, PlotReport& rep) {
+  const fs::path dir = fs::absolute(rel);
   const fs::path err = dir / ".gnuplot-stderr.txt";
   const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(script) + " 2> " +
                           quote(err.string());

@@ -26,13 +26,17 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-CmdRun armplan(const std::string& args) {
+CmdRun armplan_in(const std::string& prefix, const std::string& args);
+CmdRun armplan(const std::string& args) { return armplan_in("", args); }
+
+CmdRun armplan_in(const std::string& prefix, const std::string& args) {
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path o = dir / ("o" + std::to_string(counter)), e = dir / ("e" + std::to_string(counter));
   ++counter;
-  const std::string cmd = std::string(ARMPLAN_EXE) + " " + args + " >" + o.string() + " 2>" + e.string();
+  const std::string cmd =
+      prefix + std::string(ARMPLAN_EXE) + " " + args + " >" + o.string() + " 2>" + e.string();
   const int status = std::system(cmd.c_str());
   return {WEXITSTATUS(status), slurp(o), slurp(e)};
 }
@@ -146,4 +150,27 @@ TEST(Cli, ListNamesScenariosAndSolvers) {
   EXPECT_EQ(r.code, 0);
   for (const char* n : {"paper-free", "paper-obstacle", "ga", "random"})
     EXPECT_NE(r.out.find(n), std::string::npos) << n;
+}
+
+TEST(Cli, SolvePlotWithRelativeOutAndPlotWithoutGnuplot) {
+  const fs::path base = fresh("plotbase");
+  fs::create_directories(base);
+  const std::string cd = "cd " + base.string() + " && ";
+  CmdRun r = armplan_in(cd, "solve --scenario paper-obstacle --budget 800 --plot --out rel");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"solution.json", "trajectory.csv", "path.svg", "path.png", "torques.png", "arm.gif"})
+    EXPECT_GT(fs::file_size(base / "rel" / f), 0u) << f;
+  // Without gnuplot on the PATH: data and scripts, a notice, exit 0.
+  const fs::path out = base / "nognuplot";
+  r = armplan_in("env PATH=/nonexistent ", "plot " + (base / "rel" / "solution.json").string() +
+                                                " --out " + out.string());
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("gnuplot not found"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(out / "path.gp"));
+  EXPECT_TRUE(fs::exists(out / "motion.dat"));
+  EXPECT_FALSE(fs::exists(out / "path.svg"));
+  // A bad path: one error line.
+  r = armplan("plot /nonexistent/thing");
+  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
 }
