@@ -2,6 +2,7 @@
 
 #include <ceres/gradient_problem.h>
 #include <ceres/gradient_problem_solver.h>
+#include <glog/logging.h>
 
 #include <chrono>
 #include <cmath>
@@ -81,6 +82,9 @@ class CeresSolver final : public Optimizer {
   bool is_local() const override { return true; }
 
   Result minimize(const Problem& problem, const RunOptions& o) const override {
+    // Ceres logs through glog: its warnings ("Restarting non-linear conjugate
+    // gradients") would flood stderr; keep errors only.
+    FLAGS_minloglevel = std::max(FLAGS_minloglevel, 2);
     const auto t0 = std::chrono::steady_clock::now();
     const EvalCounts before = problem.counts();
     const long budget = o.budget > 0 ? o.budget : default_budget(problem);
