@@ -2,6 +2,8 @@
 // bench without losing or duplicating runs.
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -20,6 +22,7 @@
 using namespace armplan;
 using namespace armplan::bench;
 namespace fs = std::filesystem;
+using armplan::testing_util::slurp;
 
 namespace {
 
@@ -48,18 +51,7 @@ std::vector<RunRecord> hand_runs() {
           rec("A", 3, 9.0, false, 1000, 2.0, {{300, 9.0}})};
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("armplan-bench-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path fresh(const std::string& name) { return armplan::testing_util::fresh_path("bench", name); }
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 // line, a non-zero exit and no output files.
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdlib>
@@ -11,6 +13,7 @@
 #include <sstream>
 
 namespace fs = std::filesystem;
+using armplan::testing_util::slurp;
 
 namespace {
 
@@ -19,17 +22,10 @@ struct CmdRun {
   std::string out, err;
 };
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+CmdRun run_armplan_in(const std::string& prefix, const std::string& args);
+CmdRun run_armplan(const std::string& args) { return run_armplan_in("", args); }
 
-CmdRun armplan_in(const std::string& prefix, const std::string& args);
-CmdRun armplan(const std::string& args) { return armplan_in("", args); }
-
-CmdRun armplan_in(const std::string& prefix, const std::string& args) {
+CmdRun run_armplan_in(const std::string& prefix, const std::string& args) {
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -41,11 +37,7 @@ CmdRun armplan_in(const std::string& prefix, const std::string& args) {
   return {WEXITSTATUS(status), slurp(o), slurp(e)};
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path fresh(const std::string& name) { return armplan::testing_util::fresh_path("cli", name); }
 
 int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 
@@ -60,7 +52,7 @@ void expect_clean_error(const CmdRun& r, const std::string& needle, const fs::pa
 
 TEST(Cli, SolveWritesSolutionAndTrajectory) {
   const fs::path out = fresh("solve");
-  const CmdRun r = armplan("solve --scenario paper-free --solver ga --seed 1 --out " + out.string());
+  const CmdRun r = run_armplan("solve --scenario paper-free --solver ga --seed 1 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(out / "solution.json"));
   EXPECT_EQ(j["scenario"], "paper-free");
@@ -103,15 +95,15 @@ TEST(Cli, SolveWritesSolutionAndTrajectory) {
   EXPECT_NEAR(v[14], 0.0, 1e-8);
   EXPECT_NE(r.out.find("feasible"), std::string::npos);
 
-  const CmdRun ver = armplan("verify " + (out / "solution.json").string());
+  const CmdRun ver = run_armplan("verify " + (out / "solution.json").string());
   EXPECT_EQ(ver.code, j["verification"]["feasible"].get<bool>() ? 0 : 3) << ver.err;
   EXPECT_NE(ver.out.find("(matches)"), std::string::npos) << ver.out;
 }
 
 TEST(Cli, SameSeedSameFile) {
   const fs::path a = fresh("a"), b = fresh("b");
-  ASSERT_EQ(armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 1 --out " + a.string()).code, 0);
-  ASSERT_EQ(armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 2 --out " + b.string()).code, 0);
+  ASSERT_EQ(run_armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 1 --out " + a.string()).code, 0);
+  ASSERT_EQ(run_armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 2 --out " + b.string()).code, 0);
   auto ja = nlohmann::json::parse(slurp(a / "solution.json"));
   auto jb = nlohmann::json::parse(slurp(b / "solution.json"));
   EXPECT_EQ(ja["x"], jb["x"]);
@@ -120,33 +112,33 @@ TEST(Cli, SameSeedSameFile) {
 
 TEST(Cli, BadInputs) {
   const fs::path out = fresh("bad");
-  expect_clean_error(armplan("solve --scenario nope --out " + out.string()), "'nope'", out);
-  expect_clean_error(armplan("solve --solver nope --out " + out.string()), "unknown solver 'nope'", out);
-  expect_clean_error(armplan("solve --scenario /nonexistent/s.yaml --out " + out.string()),
+  expect_clean_error(run_armplan("solve --scenario nope --out " + out.string()), "'nope'", out);
+  expect_clean_error(run_armplan("solve --solver nope --out " + out.string()), "unknown solver 'nope'", out);
+  expect_clean_error(run_armplan("solve --scenario /nonexistent/s.yaml --out " + out.string()),
                      "/nonexistent/s.yaml", out);
   const fs::path yaml = fresh("bad.yaml");
   std::ofstream(yaml) << "name: [unclosed\n";
-  expect_clean_error(armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
+  expect_clean_error(run_armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
                      "malformed YAML", out);
   std::ofstream(yaml) << "name: x\nrobot: {lengths: [1, -1], masses: [1, 1], torque_limits: [1, 1]}\n"
                          "start: {position: [1, 0], elbow: positive}\ngoal: {position: [0, 1], elbow: positive}\n";
-  expect_clean_error(armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
+  expect_clean_error(run_armplan("solve --scenario " + yaml.string() + " --out " + out.string()),
                      "robot.lengths[1]", out);
-  expect_clean_error(armplan("solve --budget 0 --out " + out.string()), "--budget", out);
-  expect_clean_error(armplan("solve --threads 0 --out " + out.string()), "--threads", out);
+  expect_clean_error(run_armplan("solve --budget 0 --out " + out.string()), "--budget", out);
+  expect_clean_error(run_armplan("solve --threads 0 --out " + out.string()), "--threads", out);
   // An --out below a regular file cannot be created.
   const fs::path file = fresh("plain-file");
   std::ofstream(file) << "x";
-  expect_clean_error(armplan("solve --out " + (file / "sub").string()), "--out", file / "sub");
-  expect_clean_error(armplan("solve --solver \"ga>nope\" --out " + out.string()), "unknown solver 'nope'", out);
+  expect_clean_error(run_armplan("solve --out " + (file / "sub").string()), "--out", file / "sub");
+  expect_clean_error(run_armplan("solve --solver \"ga>nope\" --out " + out.string()), "unknown solver 'nope'", out);
   // verify of a missing or broken file
-  expect_clean_error(armplan("verify /nonexistent/solution.json"), "cannot be read", out);
+  expect_clean_error(run_armplan("verify /nonexistent/solution.json"), "cannot be read", out);
   std::ofstream(yaml) << "{not json";
-  expect_clean_error(armplan("verify " + yaml.string()), "not valid JSON", out);
+  expect_clean_error(run_armplan("verify " + yaml.string()), "not valid JSON", out);
 }
 
 TEST(Cli, ListNamesScenariosAndSolvers) {
-  const CmdRun r = armplan("list");
+  const CmdRun r = run_armplan("list");
   EXPECT_EQ(r.code, 0);
   for (const char* n : {"paper-free", "paper-obstacle", "ga", "random"})
     EXPECT_NE(r.out.find(n), std::string::npos) << n;
@@ -156,13 +148,13 @@ TEST(Cli, SolvePlotWithRelativeOutAndPlotWithoutGnuplot) {
   const fs::path base = fresh("plotbase");
   fs::create_directories(base);
   const std::string cd = "cd " + base.string() + " && ";
-  CmdRun r = armplan_in(cd, "solve --scenario paper-obstacle --budget 800 --plot --out rel");
+  CmdRun r = run_armplan_in(cd, "solve --scenario paper-obstacle --budget 800 --plot --out rel");
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"solution.json", "trajectory.csv", "path.svg", "path.png", "torques.png", "arm.gif"})
     EXPECT_GT(fs::file_size(base / "rel" / f), 0u) << f;
   // Without gnuplot on the PATH: data and scripts, a notice, exit 0.
   const fs::path out = base / "nognuplot";
-  r = armplan_in("env PATH=/nonexistent ", "plot " + (base / "rel" / "solution.json").string() +
+  r = run_armplan_in("env PATH=/nonexistent ", "plot " + (base / "rel" / "solution.json").string() +
                                                 " --out " + out.string());
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("gnuplot not found"), std::string::npos) << r.out;
@@ -170,7 +162,7 @@ TEST(Cli, SolvePlotWithRelativeOutAndPlotWithoutGnuplot) {
   EXPECT_TRUE(fs::exists(out / "motion.dat"));
   EXPECT_FALSE(fs::exists(out / "path.svg"));
   // A bad path: one error line.
-  r = armplan("plot /nonexistent/thing");
+  r = run_armplan("plot /nonexistent/thing");
   EXPECT_NE(r.code, 0);
   EXPECT_EQ(lines(r.err), 1) << r.err;
 }

@@ -3,6 +3,8 @@
 // script cleanly, and without gnuplot the data and scripts are still written.
 #include <gtest/gtest.h>
 
+#include "test_util.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,24 +18,14 @@
 
 using namespace armplan;
 namespace fs = std::filesystem;
+using armplan::testing_util::slurp;
 
 namespace {
 // A verified point of paper-obstacle (ga>ipopt).
 const std::vector<double> kX = {0.2765, 1.7234, 0.3848, -2.4133, -0.5448,
                                 0.5390, 0.5849, 3.5543, 1.9621};
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-fs::path fresh(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("armplan-plot-" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  return p;
-}
+fs::path fresh(const std::string& name) { return armplan::testing_util::fresh_path("plot", name); }
 
 // Distinct plotted series in a gnuplot SVG (each has a group id gnuplot_plot_N).
 int series(const std::string& svg) {
