@@ -59,14 +59,6 @@ void Registry::add(const std::string& key, const std::string& description,
   entries_.push_back({key, description, std::move(names), std::move(factory)});
 }
 
-bool Registry::contains(const std::string& name) const {
-  for (const Entry& e : entries_) {
-    if (e.key == name) return true;
-    if (!e.key.empty() && e.key.back() == ':' && name.rfind(e.key, 0) == 0) return true;
-  }
-  return false;
-}
-
 std::unique_ptr<Optimizer> Registry::create(const std::string& name) const {
   for (const Entry& e : entries_) {
     const bool family = !e.key.empty() && e.key.back() == ':';

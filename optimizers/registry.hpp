@@ -20,7 +20,6 @@ class Registry {
            std::vector<std::string> names, Factory factory);
   // Throws InputError listing the valid names when `name` is unknown.
   std::unique_ptr<Optimizer> create(const std::string& name) const;
-  bool contains(const std::string& name) const;
 
   struct Listing {
     std::string name, description;

@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 using armplan::testing_util::slurp;
 
 namespace {
-// A verified point of paper-obstacle (ga>ipopt).
+// ga>ipopt's best on paper-obstacle, rounded to 4 decimals (the rounding
+// pushes joint 1 slightly over its limit: a drawing input, not a verified point).
 const std::vector<double> kX = {0.2765, 1.7234, 0.3848, -2.4133, -0.5448,
                                 0.5390, 0.5849, 3.5543, 1.9621};
 

@@ -204,8 +204,11 @@ class IpoptSolver final : public Optimizer {
     // one process: parallel runs (armplan bench) take turns here.
     static std::mutex ipopt_mutex;
     Ipopt::ApplicationReturnStatus st;
+    double waited_s = 0;  // time spent waiting for another run's solve
     {
+      const auto w0 = std::chrono::steady_clock::now();
       std::lock_guard<std::mutex> lock(ipopt_mutex);
+      waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       st = app->OptimizeTNLP(nlp);
     }
     if (nlp->error_) std::rethrow_exception(nlp->error_);
@@ -244,7 +247,10 @@ class IpoptSolver final : public Optimizer {
     if (!std::isfinite(r.f)) r.status = Status::infeasible;
     r.message = msg;
     r.evaluations = problem.counts() - before;
-    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // Wall time of the solve itself, without the wait for the lock.
+    r.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() - waited_s;
+    if (waited_s > 1e-3) r.message += "; waited " + std::to_string(waited_s) + " s for the Ipopt lock";
     return r;
   }
 };

@@ -11,8 +11,8 @@ namespace armplan {
 // xnes 20, gaco 64 since its kernel is 63) and generations =
 // (budget - population) / population. gaco takes constraints and gets the
 // smooth constrained form; the others get the paper fitness with +inf
-// replaced by the problem's graded finite penalty (Problem::penalized_fitness). A start point x0 replaces one member of the
-// initial population.
+// replaced by the problem's graded finite penalty (Problem::penalized_fitness).
+// A start point x0 replaces one member of the initial population.
 void register_pagmo(Registry& registry);
 
 }  // namespace armplan

@@ -12,7 +12,7 @@ using namespace armplan;
 
 namespace {
 
-// A feasible point of paper-obstacle (found by ga>ipopt, seed 1).
+// ga>ipopt's best on paper-obstacle (seed 1), rounded to 4 decimals.
 const std::vector<double> kX = {0.2765, 1.7234, 0.3848, -2.4133, -0.5448,
                                 0.5390, 0.5849, 3.5543, 1.9621};
 
