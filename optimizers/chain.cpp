@@ -72,7 +72,6 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
   for (size_t k = 0; k < stages.size(); ++k)
     if (budget[k] == 0) budget[k] = solvers[k]->default_budget(problem);
 
-  const auto t0 = std::chrono::steady_clock::now();
   Result chain;
   chain.solver = spec;
   chain.x = options.x0 ? *options.x0 : std::vector<double>{};
@@ -137,8 +136,9 @@ Result run_spec(const Registry& registry, const std::string& spec, const Problem
     chain.stages.push_back(std::move(r));
   }
   if (!std::isfinite(chain.f)) chain.status = Status::infeasible;
-  chain.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The sum of the stages' own times (an Ipopt stage leaves out its wait for
+  // the process-wide Ipopt lock); the chain's choice between stages is not in it.
+  for (const Result& st : chain.stages) chain.wall_time_s += st.wall_time_s;
   return chain;
 }
 
