@@ -44,7 +44,7 @@ std::string terminals(const std::string& stem, int w, int h, const std::string& 
   return os.str();
 }
 
-void run_gnuplot(const fs::path& rel, const std::string& script, PlotReport& rep) {
+void run_gnuplot(const fs::path& rel, const std::string& script) {
   const fs::path dir = fs::absolute(rel);
   const fs::path err = dir / ".gnuplot-stderr.txt";
   const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(script) + " 2> " +
@@ -215,7 +215,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
   rep.scripts = {"path.gp", "angles.gp", "velocities.gp", "torques.gp", "animation.gp"};
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc, rep);
+    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc);
     rep.figures = {"path.svg", "path.png", "angles.svg", "angles.png", "velocities.svg",
                    "velocities.png", "torques.svg", "torques.png", "arm.gif"};
   }
@@ -355,7 +355,7 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) 
   }
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc, rep);
+    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc);
   } else {
     rep.figures.clear();
   }

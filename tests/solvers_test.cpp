@@ -127,7 +127,7 @@ TEST_P(SolverContract, PaperFreeFiniteCountedReproducible) {
   EXPECT_GT(seen.fitness + seen.objective, 0);
   // The budget is the bound on the solver's own evaluations (fitness or smooth),
   // up to the one line search or generation in flight when it is reached.
-  const long own = std::max(seen.objective, seen.fitness - (seen.objective > 0 ? seen.fitness : 0));
+  const long own = seen.objective > 0 ? seen.objective : seen.fitness;
   EXPECT_LE(own, 1500 + 120) << GetParam();
   // History: best-so-far never rises and ends at f (or above, for points it
   // did not see as fitness).

@@ -16,9 +16,8 @@ namespace {
 
 class Penalized final : public ceres::FirstOrderFunction {
  public:
-  Penalized(const Problem& p, SmoothCache& cache, BestTracker& tracker, double mu, long budget,
-            long base)
-      : p_(p), cache_(cache), tracker_(tracker), mu_(mu), budget_(budget), base_(base) {
+  Penalized(const Problem& p, SmoothCache& cache, BestTracker& tracker, double mu, long base)
+      : p_(p), cache_(cache), tracker_(tracker), mu_(mu), base_(base) {
     const int n = p.dimension();
     for (int i = 0; i < n; ++i) {
       mid_.push_back(0.5 * (p.lower()[i] + p.upper()[i]));
@@ -56,7 +55,7 @@ class Penalized final : public ceres::FirstOrderFunction {
   SmoothCache& cache_;
   BestTracker& tracker_;
   double mu_;
-  long budget_, base_;
+  long base_;
   std::vector<double> mid_, half_;
 };
 
@@ -102,7 +101,7 @@ class CeresSolver final : public Optimizer {
     std::string last;
     ceres::TerminationType term = ceres::CONVERGENCE;
     for (size_t k = 0; k < mus.size(); ++k) {
-      auto* f = new Penalized(problem, cache, tracker, mus[k], budget, base);
+      auto* f = new Penalized(problem, cache, tracker, mus[k], base);
       ceres::GradientProblem gp(f);  // takes ownership
       std::vector<double> y(n);
       f->to_y(x.data(), y.data());

@@ -88,18 +88,16 @@ class Nlp final : public Ipopt::TNLP {
     return used() < budget_;            // stop at the budget
   }
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number obj,
+                         const Number*, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     final_x_.assign(x, x + n);
     status_ = status;
-    final_obj_ = obj;
   }
 
   long used() const { return p_.counts().objective - base_; }
   std::exception_ptr error_;
   std::vector<double> final_x_;
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
-  double final_obj_ = 0;
   Index iterations_ = 0;
   BestTracker& tracker() { return tracker_; }
 

@@ -36,16 +36,10 @@ struct Context {
   double mu;
   SmoothCache cache;
   BestTracker tracker;
-  long base_objective, base_fitness;
   nlopt_opt opt = nullptr;
   std::exception_ptr error;
   Context(const Problem& p, Form f, double m)
-      : problem(&p), form(f), mu(m), cache(p), tracker(p),
-        base_objective(p.counts().objective), base_fitness(p.counts().fitness) {}
-  long evaluations() const {
-    return form == Form::fitness ? problem->counts().fitness - base_fitness
-                                 : problem->counts().objective - base_objective;
-  }
+      : problem(&p), form(f), mu(m), cache(p), tracker(p) {}
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {

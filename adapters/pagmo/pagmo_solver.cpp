@@ -24,12 +24,7 @@ namespace {
 struct Shared {
   const Problem* problem = nullptr;
   bool constrained = false;
-  long base_fitness = 0, base_objective = 0;
   std::unique_ptr<BestTracker> tracker;
-  long evaluations() const {
-    return constrained ? problem->counts().objective - base_objective
-                       : problem->counts().fitness - base_fitness;
-  }
 };
 
 // pagmo's user-defined problem: a view of the armplan problem.
@@ -77,8 +72,6 @@ class PagmoSolver final : public Optimizer {
     auto shared = std::make_shared<Shared>();
     shared->problem = &problem;
     shared->constrained = algo_ == "gaco";
-    shared->base_fitness = before.fitness;
-    shared->base_objective = before.objective;
     shared->tracker = std::make_unique<BestTracker>(problem);
 
     pagmo::algorithm algo = make(gens, seed, static_cast<unsigned>(pop));
