@@ -24,14 +24,13 @@ double quantile(std::vector<double> v, double q) {
   return v[lo] * (1 - w) + v[hi] * w;
 }
 
-std::optional<long> runtime_to(const RunRecord& r, double target) {
-  if (!r.feasible) return std::nullopt;
-  for (const HistoryPoint& h : r.history)
-    if (h.best <= target) return h.evaluations;
-  // A final point better than any recorded history (a solver that reports its
-  // final point only) reaches the target at the end of the run.
-  if (r.fitness <= target) return r.evaluations;
-  return std::nullopt;
+const char* to_string(Axis a) {
+  switch (a) {
+    case Axis::evaluations: return "evaluations";
+    case Axis::fitness_equivalent: return "fitness_equivalent";
+    case Axis::cpu_seconds: return "cpu_seconds";
+  }
+  return "unknown";
 }
 
 double fitness_equivalent(const CallCounts& c, const CostWeights& w) {
@@ -39,11 +38,37 @@ double fitness_equivalent(const CallCounts& c, const CostWeights& w) {
          w.smooth_derivatives * c.smooth_derivatives;
 }
 
-std::optional<double> runtime_fe(const RunRecord& r, double target, const CostWeights& w) {
+namespace {
+
+double cost_at(const HistoryPoint& h, Axis axis, const CostWeights& w) {
+  switch (axis) {
+    case Axis::evaluations: return static_cast<double>(h.evaluations);
+    case Axis::fitness_equivalent: return fitness_equivalent(h.calls, w);
+    case Axis::cpu_seconds: return h.cpu_seconds;
+  }
+  return NAN;
+}
+
+}  // namespace
+
+double run_cost(const RunRecord& r, Axis axis, const CostWeights& w) {
+  switch (axis) {
+    case Axis::evaluations: return static_cast<double>(r.evaluations);
+    case Axis::fitness_equivalent: return fitness_equivalent(r.calls, w);
+    case Axis::cpu_seconds:
+      // Records written before the CPU stamps: no CPU axis.
+      return !r.history.empty() && std::isnan(r.history.front().cpu_seconds) ? NAN : r.cpu_time_s;
+  }
+  return NAN;
+}
+
+std::optional<double> runtime(const RunRecord& r, double target, Axis axis, const CostWeights& w) {
   if (!r.feasible) return std::nullopt;
   for (const HistoryPoint& h : r.history)
-    if (h.best <= target) return fitness_equivalent(h.calls, w);
-  if (r.fitness <= target) return fitness_equivalent(r.calls, w);
+    if (h.best <= target) return cost_at(h, axis, w);
+  // A final point better than any recorded history (a solver that reports its
+  // final point only) reaches the target at the end of the run.
+  if (r.fitness <= target) return run_cost(r, axis, w);
   return std::nullopt;
 }
 
@@ -58,14 +83,32 @@ double ranked_fitness(const RunRecord& r) { return r.feasible ? r.fitness : kInf
 
 namespace {
 
-// aRT of the runs picked by idx (with repetition), COCO's definition.
-double aRT_of(const std::vector<RunRecord>& runs, const std::vector<int>& idx, double target) {
+// Each run's cost to a target (when reached) and in all, on one axis.
+struct Runtimes {
+  std::vector<char> hit;
+  std::vector<double> to_target, total;
+};
+Runtimes runtimes(const std::vector<RunRecord>& runs, double target, Axis axis,
+                  const CostWeights& w) {
+  Runtimes t;
+  for (const RunRecord& r : runs) {
+    const auto rt = runtime(r, target, axis, w);
+    t.hit.push_back(rt.has_value());
+    t.to_target.push_back(rt.value_or(NAN));
+    t.total.push_back(run_cost(r, axis, w));
+  }
+  return t;
+}
+
+// aRT of the runs picked by idx (with repetition), COCO's definition: the
+// cost of all runs (to the target for the successful ones, in all for the
+// others) over the number of successes.
+double aRT_of(const Runtimes& t, const std::vector<int>& idx) {
   int succ = 0;
   double total = 0;
   for (int i : idx) {
-    const auto t = runtime_to(runs[i], target);
-    succ += t.has_value();
-    total += static_cast<double>(t ? *t : runs[i].evaluations);
+    succ += t.hit[i];
+    total += t.hit[i] ? t.to_target[i] : t.total[i];
   }
   return succ > 0 ? total / succ : kInf;
 }
@@ -99,29 +142,25 @@ SolverSummary summarize(const std::vector<RunRecord>& runs, double f_ref,
     s.stddev = f.size() > 1 ? std::sqrt(ss / (f.size() - 1)) : 0.0;
   }
   s.median_time_s = median(times);
-  for (double e : eps) {
-    const double target = f_ref * (1 + e);
-    int succ = 0;
-    double total = 0;
-    for (const RunRecord& r : runs) {
-      const auto t = runtime_to(r, target);
-      if (t) {
-        ++succ;
-        total += static_cast<double>(*t);
-      } else {
-        total += static_cast<double>(r.evaluations);
-      }
-    }
-    s.successes.push_back(succ);
-    s.aRT.push_back(succ > 0 ? total / succ : kInf);
-    double total_fe = 0;
-    for (const RunRecord& r : runs) {
-      const auto t = runtime_fe(r, target, weights);
-      total_fe += t ? *t : fitness_equivalent(r.calls, weights);
-    }
-    s.aRT_fe.push_back(succ > 0 ? total_fe / succ : kInf);
-  }
   const int n = static_cast<int>(runs.size());
+  std::vector<int> everyone(n);
+  std::iota(everyone.begin(), everyone.end(), 0);
+  for (size_t k = 0; k < eps.size(); ++k) {
+    const double target = f_ref * (1 + eps[k]);
+    int succ = 0;
+    for (const RunRecord& r : runs) succ += runtime(r, target, Axis::evaluations).has_value();
+    s.successes.push_back(succ);
+    for (Axis axis : kAxes) {
+      const int a = static_cast<int>(axis);
+      const Runtimes t = runtimes(runs, target, axis, weights);
+      s.aRT[a].push_back(aRT_of(t, everyone));
+      if (std::isnan(s.aRT[a].back()))  // no CPU stamps in these records
+        s.aRT_ci[a].push_back({NAN, NAN});
+      else if (n > 0)
+        s.aRT_ci[a].push_back(bootstrap(n, [&](const std::vector<int>& idx) { return aRT_of(t, idx); },
+                                        1000, seed + 1 + k + 64 * a));
+    }
+  }
   std::vector<double> all;
   for (const RunRecord& r : runs) all.push_back(ranked_fitness(r));
   if (n > 0) {
@@ -131,12 +170,6 @@ SolverSummary summarize(const std::vector<RunRecord>& runs, double f_ref,
       for (int i : idx) v.push_back(all[i]);
       return median(v);
     }, 1000, seed);
-    for (size_t k = 0; k < eps.size(); ++k) {
-      const double target = f_ref * (1 + eps[k]);
-      s.aRT_ci.push_back(bootstrap(n, [&](const std::vector<int>& idx) {
-        return aRT_of(runs, idx, target);
-      }, 1000, seed + 1 + k));
-    }
   }
   return s;
 }
@@ -257,14 +290,14 @@ Curves curves(const std::vector<RunRecord>& scenario_runs,
     for (const RunRecord& r : scenario_runs)
       if (r.solver == solver) rr.push_back(&r);
     if (rr.empty()) continue;
-    std::vector<long> rts;
+    std::vector<double> rts;  // -1: never
     for (const RunRecord* r : rr)
-      for (double t : targets) rts.push_back(runtime_to(*r, t).value_or(-1));
+      for (double t : targets) rts.push_back(runtime(*r, t, Axis::evaluations).value_or(-1));
     Curves::Series s;
     s.solver = solver;
     for (long e : c.grid) {
       long hit = 0;
-      for (long t : rts) hit += (t >= 0 && t <= e);
+      for (double t : rts) hit += (t >= 0 && t <= static_cast<double>(e));
       s.ecdf.push_back(double(hit) / rts.size());
       std::vector<double> best;
       for (const RunRecord* r : rr) {
@@ -319,27 +352,29 @@ std::vector<AggregatedEcdf> aggregated_ecdfs(const Config& c, const std::vector<
     if (std::find(groups.begin(), groups.end(), family_of(s)) == groups.end())
       groups.push_back(family_of(s));
   groups.push_back("all");
+  auto weights_of = [&](const std::string& s) {
+    const auto it = c.weights.find(s);
+    return it == c.weights.end() ? CostWeights{} : it->second;
+  };
   std::vector<AggregatedEcdf> out;
-  for (const char* axis : {"evaluations", "fitness_equivalent"}) {
-    const bool fe = std::string(axis) == "fitness_equivalent";
-    auto weights_of = [&](const std::string& s) {
-      const auto it = c.weights.find(s);
-      return it == c.weights.end() ? CostWeights{} : it->second;
-    };
+  for (Axis axis : kAxes) {
     for (const std::string& group : groups) {
       AggregatedEcdf e;
       e.group = group;
       e.axis = axis;
-      double top = 1;
+      double top = 0;
       std::vector<const RunRecord*> in;
       for (const RunRecord& r : runs)
         if (group == "all" || family_of(r.scenario) == group) {
           in.push_back(&r);
-          top = std::max(top, fe ? fitness_equivalent(r.calls, weights_of(r.scenario))
-                                 : static_cast<double>(r.evaluations));
+          const double cost = run_cost(r, axis, weights_of(r.scenario));
+          if (std::isnan(cost)) top = NAN;
+          if (!std::isnan(top)) top = std::max(top, cost);
         }
-      if (in.empty()) continue;
-      for (int k = 0; k <= 60; ++k) e.grid.push_back(std::pow(top, k / 60.0));
+      if (in.empty() || std::isnan(top)) continue;  // no runs, or no CPU stamps
+      const double bottom = axis == Axis::cpu_seconds ? 1e-5 * top : 1.0;
+      top = std::max(top, bottom);
+      for (int k = 0; k <= 60; ++k) e.grid.push_back(bottom * std::pow(top / bottom, k / 60.0));
       for (const std::string& solver : c.solvers) {
         std::vector<double> rts;  // -1: never
         for (const RunRecord* r : in) {
@@ -347,12 +382,7 @@ std::vector<AggregatedEcdf> aggregated_ecdfs(const Config& c, const std::vector<
           const double f_ref = f_ref_of(summaries, r->scenario);
           for (int k = -15; k <= 0; ++k) {
             const double target = f_ref * (1 + std::pow(10.0, k / 5.0));
-            if (fe) {
-              rts.push_back(runtime_fe(*r, target, weights_of(r->scenario)).value_or(-1));
-            } else {
-              const auto t = runtime_to(*r, target);
-              rts.push_back(t ? static_cast<double>(*t) : -1);
-            }
+            rts.push_back(runtime(*r, target, axis, weights_of(r->scenario)).value_or(-1));
           }
         }
         if (rts.empty()) continue;
@@ -425,16 +455,21 @@ std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>&
     p.dimension = d;
     p.solver = r.solver;
     ++p.runs;
-    const auto t = runtime_to(r, f_ref_of(summaries, r.scenario) * (1 + eps));
-    p.successes += t.has_value();
-    p.aRT += static_cast<double>(t ? *t : r.evaluations);  // the total for now
+    const auto w = c.weights.find(r.scenario);
+    const CostWeights weights = w == c.weights.end() ? CostWeights{} : w->second;
+    const double target = f_ref_of(summaries, r.scenario) * (1 + eps);
+    p.successes += runtime(r, target, Axis::evaluations).has_value();
+    for (Axis axis : kAxes) {  // the totals for now
+      const auto t = runtime(r, target, axis, weights);
+      p.aRT[static_cast<int>(axis)] += t ? *t : run_cost(r, axis, weights);
+    }
   }
   std::vector<ScalingPoint> out;
   for (auto& [d, per] : by)
     for (const std::string& solver : c.solvers) {
       if (!per.count(solver)) continue;
       ScalingPoint p = per.at(solver);
-      p.aRT = p.successes > 0 ? p.aRT / p.successes : kInf;
+      for (double& a : p.aRT) a = p.successes > 0 ? a / p.successes : kInf;
       out.push_back(p);
     }
   return out;

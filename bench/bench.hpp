@@ -108,12 +108,20 @@ inline const std::vector<double> kShownEps = {0.1, 0.01, 0.001};
 double quantile(std::vector<double> v, double q);
 inline double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
-// First evaluation at which the run's best-so-far reached `target`; none if
-// never, or if the run's final point failed verification.
-std::optional<long> runtime_to(const RunRecord& r, double target);
-// The same in fitness-equivalent evaluations (fitness_equivalent of the
-// calls by kind up to that call).
-std::optional<double> runtime_fe(const RunRecord& r, double target, const CostWeights& w);
+// The cost axes (issue 9): evaluations (calls of any kind), fitness-equivalent
+// evaluations (fitness_equivalent of the calls by kind) and CPU seconds (the
+// run's CPU time when the call returned, HistoryPoint::cpu_seconds).
+enum class Axis { evaluations, fitness_equivalent, cpu_seconds };
+inline constexpr Axis kAxes[] = {Axis::evaluations, Axis::fitness_equivalent, Axis::cpu_seconds};
+const char* to_string(Axis a);
+
+// A run's cost to reach `target` on an axis: at the first call whose
+// best-so-far reached it; none if never, or if the run's final point failed
+// verification. NaN on the CPU axis for records without time stamps.
+std::optional<double> runtime(const RunRecord& r, double target, Axis axis,
+                              const CostWeights& w = {});
+// A run's whole cost on an axis.
+double run_cost(const RunRecord& r, Axis axis, const CostWeights& w = {});
 
 struct SolverSummary {
   std::string scenario, solver;
@@ -121,13 +129,16 @@ struct SolverSummary {
   // Paper fitness over the feasible runs (NaN when none).
   double best = 0, median = 0, mean = 0, worst = 0, stddev = 0;
   std::vector<int> successes;  // per target
-  std::vector<double> aRT;     // per target; +inf without a success
-  std::vector<double> aRT_fe;  // the same in fitness-equivalent evaluations
+  // aRT per target on each axis (index: static_cast<int>(Axis)); +inf
+  // without a success; with bootstrap 95% intervals (COCO's bootstrapped ERT).
+  std::vector<double> aRT[3];
+  std::vector<Interval95> aRT_ci[3];
+  const std::vector<double>& aRT_on(Axis a) const { return aRT[static_cast<int>(a)]; }
+  const std::vector<Interval95>& aRT_ci_on(Axis a) const { return aRT_ci[static_cast<int>(a)]; }
   double median_time_s = 0;
   // Over all runs, an infeasible run's fitness taken as +inf (ranked last):
   double median_all = NAN;     // median final fitness
   Interval95 median_ci{NAN, NAN};  // its bootstrap 95% interval
-  std::vector<Interval95> aRT_ci;  // per target, bootstrap 95% (COCO's bootstrapped ERT)
   // Significance within the scenario (summarize_scenario): the best solver
   // (lowest median_all) and the Holm-adjusted two-sided rank-sum p of each
   // other solver against it; not_worse: p >= 0.05 (the best is not_worse).
@@ -190,10 +201,11 @@ std::string family_of(const std::string& scenario);
 
 // Runtime ECDF of (run, target) pairs aggregated over the scenarios of
 // `group` (a family, or "all"), the 16 targets of each scenario's f_ref, on
-// the evaluations axis or the fitness-equivalent one, per solver, on a log
-// grid of budgets up to the largest run.
+// each cost axis, per solver, on a log grid of budgets up to the largest run
+// (from 1 on the count axes, from 1e-5 of the largest on the CPU axis).
 struct AggregatedEcdf {
-  std::string group, axis;  // axis: "evaluations" or "fitness_equivalent"
+  std::string group;
+  Axis axis = Axis::evaluations;
   std::vector<double> grid;
   std::vector<std::pair<std::string, std::vector<double>>> fractions;  // per solver
 };
@@ -212,12 +224,13 @@ struct Rank {
 std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed = 1);
 
 // aRT to the 1% target against the dimension, per solver (COCO's scaling
-// figure): runs of every scenario of a dimension pooled.
+// figure): runs of every scenario of a dimension pooled; on each axis.
 struct ScalingPoint {
   int dimension = 0;
   std::string solver;
   int runs = 0, successes = 0;
-  double aRT = 0;
+  double aRT[3] = {0, 0, 0};
+  double aRT_on(Axis a) const { return aRT[static_cast<int>(a)]; }
 };
 std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>& runs,
                                   const std::vector<ScenarioSummary>& summaries, double eps = 0.01);

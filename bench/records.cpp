@@ -47,12 +47,12 @@ namespace bench {
 
 nlohmann::ordered_json to_json(const RunRecord& r) {
   // [evaluations, best, feasible, fitness calls, smooth-value calls,
-  //  smooth-derivative calls], each up to that call
+  //  smooth-derivative calls, CPU seconds], each up to that call
   nlohmann::ordered_json h = nlohmann::ordered_json::array();
   for (const HistoryPoint& p : r.history)
     h.push_back({p.evaluations, number_or_null(p.best), p.feasible,
                  p.calls.fitness + p.calls.penalized, p.calls.smooth_value,
-                 p.calls.smooth_derivatives});
+                 p.calls.smooth_derivatives, p.cpu_seconds});
   return {{"scenario", r.scenario},
           {"solver", r.solver},
           {"seed", r.seed},
@@ -107,6 +107,8 @@ RunRecord run_from_json(const nlohmann::json& j) {
       p.calls.smooth_value = h.at(4).get<long>();
       p.calls.smooth_derivatives = h.at(5).get<long>();
     }
+    // Records written before the CPU stamp have no time axis.
+    p.cpu_seconds = h.size() >= 7 ? h.at(6).get<double>() : NAN;
     r.history.push_back(p);
   }
   if (j.contains("x")) r.x = j.at("x").get<std::vector<double>>();

@@ -80,14 +80,27 @@ std::string md_header(const Config& c) {
         "passed the dense-grid verification. Targets f_ref (1 + eps), eps = 10%, 1%, 0.1% here "
         "(summary.json and summary.csv: 100%, 30%, 10%, 3%, 1%, 0.3%, 0.1%); "
         "succ = runs that reached the target (feasible final point); aRT = COCO's average "
-        "running time in evaluations (one call of the problem, paper fitness or smooth form, "
-        "is one evaluation). Intervals: 95% bootstrap (1000 resamples of the runs). Median, "
-        "all runs: an infeasible run counts as +inf. vs best: two-sided Wilcoxon rank-sum of "
-        "the final fitness (infeasible runs last) against the solver with the lowest such "
-        "median, Holm-corrected over the solvers; ~ marks not significantly worse at 0.05. "
-        "aRT, fitness-eq.: smooth-form calls weighted by their cost relative to a fitness "
-        "call on the instance (cost_weights.json).\n";
+        "running time: the cost of all runs (to the target for the successful ones) over the "
+        "successes, on three cost axes: evals (one call of the problem, paper fitness or smooth "
+        "form, is one evaluation), fitness-eq. (smooth-form calls weighted by their cost "
+        "relative to a fitness call on the instance, cost_weights.json) and CPU s (the run's "
+        "CPU seconds when the call that reached the target returned). Intervals: 95% bootstrap "
+        "(1000 resamples of the runs). Median, all runs: an infeasible run counts as +inf. "
+        "vs best: two-sided Wilcoxon rank-sum of the final fitness (infeasible runs last) "
+        "against the solver with the lowest such median, Holm-corrected over the solvers; ~ "
+        "marks not significantly worse at 0.05.\n";
   return md.str();
+}
+
+// "value [lo, hi]" of an aRT; "inf" without a success; "-" without data.
+std::string art_cell(const SolverSummary& v, Axis axis, size_t k) {
+  const auto& a = v.aRT_on(axis);
+  const auto& ci = v.aRT_ci_on(axis);
+  if (k >= a.size()) return "-";
+  auto f = [&](double x) { return axis == Axis::cpu_seconds ? (std::isinf(x) ? "inf" : fmt(x, 3)) : fmt_count(x); };
+  std::string out = f(a[k]);
+  if (k < ci.size() && std::isfinite(a[k])) out += " [" + f(ci[k].lower) + ", " + f(ci[k].upper) + "]";
+  return out;
 }
 
 std::string md_scenario(const ScenarioSummary& s) {
@@ -95,15 +108,16 @@ std::string md_scenario(const ScenarioSummary& s) {
   md << "\n## " << s.scenario << "\n\nf_ref = " << fmt(s.f_ref, 4) << " (" << s.ref_from << ")\n\n"
      << "| solver | feasible | best | median | mean | worst | std | median, all runs [95% CI] | vs best |";
   for (double e : kShownEps) md << " succ " << e * 100 << "% |";
-  for (double e : kShownEps) md << " aRT " << e * 100 << "% [95% CI] |";
-  md << " aRT 1%, fitness-eq. | median time (s) |\n|---|---|---|---|---|---|---|---|---|";
-  for (size_t k = 0; k < 2 * kShownEps.size() + 1; ++k) md << "---|";
+  for (double e : kShownEps) md << " aRT " << e * 100 << "%, evals [95% CI] |";
+  md << " aRT 1%, fitness-eq. [95% CI] | aRT 1%, CPU s [95% CI] | median time (s) |\n"
+     << "|---|---|---|---|---|---|---|---|---|";
+  for (size_t k = 0; k < 2 * kShownEps.size() + 2; ++k) md << "---|";
   md << "---|\n";
   if (const auto paper = paper_table1(s.scenario)) {
     const std::string f = fmt(paper->fitness, 2);
     md << "| *paper, Table 1 (one GA run, f implied by its criteria)* | 1 run | " << f << " | "
        << f << " | " << f << " | " << f << " | - | | |";
-    for (size_t k = 0; k < 2 * kShownEps.size() + 2; ++k) md << " |";
+    for (size_t k = 0; k < 2 * kShownEps.size() + 3; ++k) md << " |";
     md << "\n";
   }
   for (const SolverSummary& v : s.solvers) {
@@ -114,14 +128,10 @@ std::string md_scenario(const ScenarioSummary& s) {
        << vs_best(v) << " |";
     const std::vector<size_t> shown = shown_targets();
     for (size_t k : shown) md << " " << v.successes[k] << "/" << v.runs << " |";
-    for (size_t k : shown) {
-      md << " " << fmt_count(v.aRT[k]);
-      if (k < v.aRT_ci.size() && std::isfinite(v.aRT[k]))
-        md << " [" << fmt_count(v.aRT_ci[k].lower) << ", " << fmt_count(v.aRT_ci[k].upper) << "]";
-      md << " |";
-    }
-    md << " " << (one_percent() < v.aRT_fe.size() ? fmt_count(v.aRT_fe[one_percent()]) : "-") << " |";
-    md << " " << fmt(v.median_time_s, 3) << " |\n";
+    for (size_t k : shown) md << " " << art_cell(v, Axis::evaluations, k) << " |";
+    md << " " << art_cell(v, Axis::fitness_equivalent, one_percent()) << " | "
+       << art_cell(v, Axis::cpu_seconds, one_percent()) << " | " << fmt(v.median_time_s, 3)
+       << " |\n";
   }
   return md.str();
 }
@@ -132,7 +142,10 @@ std::string csv_scenario(const ScenarioSummary& s) {
     csv << s.scenario << "," << v.solver << "," << v.runs << "," << v.feasible << ","
         << fmt(v.best, 8) << "," << fmt(v.median, 8) << "," << fmt(v.mean, 8) << ","
         << fmt(v.worst, 8) << "," << fmt(v.stddev, 8) << "," << fmt(s.f_ref, 8);
-    for (size_t k = 0; k < v.aRT.size(); ++k) csv << "," << v.successes[k] << "," << fmt(v.aRT[k], 1);
+    for (size_t k = 0; k < v.successes.size(); ++k) {
+      csv << "," << v.successes[k];
+      for (Axis a : kAxes) csv << "," << fmt(v.aRT_on(a)[k], a == Axis::cpu_seconds ? 4 : 1);
+    }
     csv << "," << fmt(v.median_time_s, 4) << "," << fmt(v.median_all, 8) << ","
         << fmt(v.median_ci.lower, 8) << "," << fmt(v.median_ci.upper, 8) << ","
         << fmt(v.p_vs_best, 6) << "," << v.not_worse << "\n";
@@ -159,15 +172,17 @@ nlohmann::ordered_json json_scenario(const ScenarioSummary& s) {
   j["f_ref_from"] = s.ref_from;
   j["solvers"] = nlohmann::ordered_json::array();
   for (const SolverSummary& v : s.solvers) {
-    nlohmann::ordered_json art = nlohmann::ordered_json::array();
-    for (double a : v.aRT) art.push_back(number_or_null(a));
     j["solvers"].push_back({{"solver", v.solver}, {"runs", v.runs}, {"feasible", v.feasible},
                             {"best", number_or_null(v.best)}, {"median", number_or_null(v.median)},
                             {"mean", number_or_null(v.mean)}, {"worst", number_or_null(v.worst)},
                             {"std", number_or_null(v.stddev)}, {"successes", v.successes},
-                            {"median_time_s", v.median_time_s}, {"aRT", art},
-                            {"aRT_ci", interval_list(v.aRT_ci)},
-                            {"aRT_fitness_equivalent", number_list(v.aRT_fe)},
+                            {"median_time_s", v.median_time_s},
+                            {"aRT", number_list(v.aRT_on(Axis::evaluations))},
+                            {"aRT_ci", interval_list(v.aRT_ci_on(Axis::evaluations))},
+                            {"aRT_fitness_equivalent", number_list(v.aRT_on(Axis::fitness_equivalent))},
+                            {"aRT_fitness_equivalent_ci", interval_list(v.aRT_ci_on(Axis::fitness_equivalent))},
+                            {"aRT_cpu_seconds", number_list(v.aRT_on(Axis::cpu_seconds))},
+                            {"aRT_cpu_seconds_ci", interval_list(v.aRT_ci_on(Axis::cpu_seconds))},
                             {"median_all", number_or_null(v.median_all)},
                             {"median_all_ci", interval_list({v.median_ci})[0]},
                             {"is_best", v.is_best}, {"not_worse", v.not_worse},
@@ -221,7 +236,8 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   js["scenarios"] = nlohmann::ordered_json::array();
   md << md_header(c);
   csv << "scenario,solver,runs,feasible,best,median,mean,worst,std,f_ref";
-  for (double e : kTargetEps) csv << ",succ_" << e << ",aRT_" << e;
+  for (double e : kTargetEps)
+    csv << ",succ_" << e << ",aRT_" << e << ",aRT_fe_" << e << ",aRT_cpu_s_" << e;
   csv << ",median_time_s,median_all,median_all_lo,median_all_hi,p_vs_best,not_worse\n";
   ecdf << "scenario,solver,evaluations,fraction\n";
   conv << "scenario,solver,evaluations,q25,median,q75\n";
@@ -239,7 +255,7 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   md << "\n## Across the " << summaries.size() << " scenarios\n\n"
      << "Mean rank of the median final fitness over all runs (infeasible last; 1 = best), with a "
         "95% bootstrap interval over resampled scenarios. Aggregated runtime ECDFs per family "
-        "and overall, on both cost axes: ecdf_aggregated.csv; aRT to 1% against the dimension: "
+        "and overall, on the three cost axes: ecdf_aggregated.csv; aRT to 1% against the dimension: "
         "scaling.csv.\n\n| solver | mean rank [95% CI] | scenarios |\n|---|---|---|\n";
   nlohmann::ordered_json jr = nlohmann::ordered_json::array();
   for (const Rank& r : ranks) {
@@ -255,15 +271,20 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   for (const AggregatedEcdf& e : aggregated_ecdfs(c, runs, summaries))
     for (const auto& [solver, fr] : e.fractions)
       for (size_t k = 0; k < e.grid.size(); ++k)
-        agg << e.group << "," << e.axis << ",\"" << solver << "\"," << fmt(e.grid[k], 1) << ","
+        agg << e.group << "," << to_string(e.axis) << ",\"" << solver << "\","
+            << (e.axis == Axis::cpu_seconds ? fmt(e.grid[k], 6) : fmt(e.grid[k], 1)) << ","
             << fmt(fr[k], 6) << "\n";
-  sc << "dimension,solver,runs,successes,aRT_1pct\n";
+  sc << "dimension,solver,runs,successes,aRT_1pct,aRT_1pct_fe,aRT_1pct_cpu_s\n";
   nlohmann::ordered_json js_scaling = nlohmann::ordered_json::array();
   for (const ScalingPoint& p : scaling(c, runs, summaries)) {
     sc << p.dimension << ",\"" << p.solver << "\"," << p.runs << "," << p.successes << ","
-       << fmt(p.aRT, 1) << "\n";
+       << fmt(p.aRT_on(Axis::evaluations), 1) << "," << fmt(p.aRT_on(Axis::fitness_equivalent), 1)
+       << "," << fmt(p.aRT_on(Axis::cpu_seconds), 5) << "\n";
     js_scaling.push_back({{"dimension", p.dimension}, {"solver", p.solver}, {"runs", p.runs},
-                          {"successes", p.successes}, {"aRT_1pct", number_or_null(p.aRT)}});
+                          {"successes", p.successes},
+                          {"aRT_1pct", number_or_null(p.aRT_on(Axis::evaluations))},
+                          {"aRT_1pct_fitness_equivalent", number_or_null(p.aRT_on(Axis::fitness_equivalent))},
+                          {"aRT_1pct_cpu_seconds", number_or_null(p.aRT_on(Axis::cpu_seconds))}});
   }
   js["scaling"] = js_scaling;
   write_atomic(dir / "summary.md", md.str());

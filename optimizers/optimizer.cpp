@@ -71,6 +71,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   {
     LogScope scope(problem, log);
     ctx.used = [&log] { return log.size(); };
+    log.start(own_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID);
     const double w0 = wall_seconds(), c0 = cpu();
     out = run(problem, ctx);
     wall = wall_seconds() - w0;
@@ -79,7 +80,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   // Measurement, outside the run's time: nested logs' scoring is taken out.
   wall -= log.measurement_seconds();
   cpu_time -= log.measurement_cpu_seconds();
-  log.finalize();
+  log.finalize(wall, cpu_time);
 
   Result r;
   r.solver = name();

@@ -37,11 +37,45 @@ long EvaluationLog::reserve(long n) {
   return first;
 }
 
+void EvaluationLog::start(clockid_t cpu_clock) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  timed_ = true;
+  cpu_clock_ = cpu_clock;
+  owner_ = std::this_thread::get_id();
+  wall0_ = wall_seconds();
+  cpu0_ = cpu_seconds(cpu_clock);
+  knots_.assign(1, {0.0, 0.0});
+}
+
 void EvaluationLog::put(long index, CallKind kind, Score score, std::shared_ptr<Point> point) {
   std::lock_guard<std::mutex> lock(mutex_);
   counts_.add(kind);
-  entries_.push_back({index, kind, score, std::move(point)});
+  double t = 0;
+  if (timed_) {
+    t = wall_seconds() - wall0_ - measurement_wall_;
+    if (t - knots_.back().first >= 2e-3 &&
+        (cpu_clock_ != CLOCK_THREAD_CPUTIME_ID || std::this_thread::get_id() == owner_))
+      knots_.emplace_back(t, cpu_seconds(cpu_clock_) - cpu0_ - measurement_cpu_);
+  }
+  entries_.push_back({index, kind, score, t, std::move(point)});
 }
+
+namespace {
+
+// CPU time at wall stamp t: linear between the knots (sorted by wall time),
+// the last knot's CPU time beyond it.
+double cpu_at(const std::vector<std::pair<double, double>>& knots, double t) {
+  const auto hi = std::upper_bound(knots.begin(), knots.end(), t,
+                                   [](double v, const auto& k) { return v < k.first; });
+  if (hi == knots.end()) return knots.back().second;
+  if (hi == knots.begin()) return hi->second;
+  const auto lo = hi - 1;
+  const double span = hi->first - lo->first;
+  const double w = span > 0 ? (t - lo->first) / span : 1.0;
+  return lo->second + w * (hi->second - lo->second);
+}
+
+}  // namespace
 
 long EvaluationLog::size() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -60,11 +94,18 @@ std::vector<LoggedCall> EvaluationLog::calls() const {
   return out;
 }
 
-void EvaluationLog::finalize() {
+void EvaluationLog::finalize(double end_wall, double end_cpu) {
   if (finalized_) return;
   const double w0 = wall_seconds(), c0 = thread_cpu_seconds();
   std::lock_guard<std::mutex> lock(mutex_);
+  if (timed_) {
+    // The run's end is the last knot; knots keep CPU time non-decreasing.
+    if (end_wall > knots_.back().first) knots_.emplace_back(end_wall, end_cpu);
+    for (size_t k = 1; k < knots_.size(); ++k)
+      knots_[k].second = std::max(knots_[k].second, knots_[k - 1].second);
+  }
   for (Entry& e : entries_) {
+    e.time = timed_ ? std::max(0.0, cpu_at(knots_, e.time)) : 0.0;
     if (e.point) {
       if (!e.point->scored) {
         e.point->score = uncounted_score(*problem_, e.point->x.data());
@@ -103,7 +144,7 @@ std::vector<HistoryPoint> EvaluationLog::history() const {
     running.add(e.kind);
     if (e.score.fitness < best) {
       best = e.score.fitness;
-      out.push_back({e.index + 1, best, e.score.feasible, running});
+      out.push_back({e.index + 1, best, e.score.feasible, running, e.time});
     }
   }
   return out;

@@ -16,10 +16,12 @@
 #pragma once
 
 #include <cstdint>
+#include <ctime>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "problem/problem.hpp"
@@ -39,13 +41,19 @@ struct CallCounts {
 
 // One improvement of the best-so-far paper fitness, at the exact call that
 // made it: `evaluations` is that call's number (1-based) in the log, `calls`
-// the calls by kind up to and including it.
+// the calls by kind up to and including it, `cpu_seconds` the run's CPU time
+// when that call returned (see EvaluationLog::start).
 struct HistoryPoint {
   long evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
   bool feasible = false;  // the best point is feasible by the fitness' own sampling
   CallCounts calls;
-  bool operator==(const HistoryPoint&) const = default;
+  double cpu_seconds = 0;
+  // The same improvement: the time is a measurement, not part of its identity.
+  bool operator==(const HistoryPoint& o) const {
+    return evaluations == o.evaluations && best == o.best && feasible == o.feasible &&
+           calls == o.calls;
+  }
 };
 
 struct LoggedCall {
@@ -61,10 +69,21 @@ class EvaluationLog {
   EvaluationLog(const EvaluationLog&) = delete;
   EvaluationLog& operator=(const EvaluationLog&) = delete;
 
+  // Starts the run's clocks: each call is stamped with the wall time since
+  // start (steady clock, ~30 ns) less the measurement time charged so far,
+  // and every >= 2 ms of wall time a knot (wall, CPU) is read from `cpu_clock`
+  // (CLOCK_THREAD_CPUTIME_ID: only on the calling thread; a CPU clock read
+  // costs ~1.6 us here, too much for every call). finalize() maps each call's
+  // wall stamp to CPU time by linear interpolation between the knots.
+  // Without start(), calls carry no time (cpu_seconds 0).
+  void start(clockid_t cpu_clock);
+
   // Scores every smooth-form point not scored yet (uncounted) and puts the
   // calls in call order. Call once the run is over, outside its timing; the
   // time it takes is added to every enclosing log's measurement_seconds().
-  void finalize();
+  // `end_wall`/`end_cpu`: the run's measured times (measurement taken out),
+  // the last knot of the CPU map.
+  void finalize(double end_wall = 0, double end_cpu = 0);
 
   // COCO's update-free evaluation of a run's answer: the score of x,
   // uncounted, its time added to every enclosing log's measurement time.
@@ -91,6 +110,7 @@ class EvaluationLog {
     long index;
     CallKind kind;
     Score score;
+    double time;                   // wall stamp; after finalize(), CPU seconds
     std::shared_ptr<Point> point;  // smooth calls: scored at finalize()
   };
   // Reserves `n` consecutive call numbers; returns the first (0-based).
@@ -106,6 +126,12 @@ class EvaluationLog {
   std::vector<Entry> entries_;  // in call order after finalize()
   bool finalized_ = false;
   double measurement_wall_ = 0, measurement_cpu_ = 0;
+  // Clocks (start()): the knots (wall, CPU) of the wall-to-CPU map.
+  bool timed_ = false;
+  clockid_t cpu_clock_ = CLOCK_THREAD_CPUTIME_ID;
+  std::thread::id owner_;
+  double wall0_ = 0, cpu0_ = 0;
+  std::vector<std::pair<double, double>> knots_;
 };
 
 // Observes `problem` with `log` for the scope's lifetime (nested scopes chain

@@ -48,6 +48,7 @@ RunRecord rec(const std::string& solver, std::uint64_t seed, double f, bool feas
   r.counts.fitness = evals;
   r.calls.fitness = evals;
   r.wall_time_s = time;
+  r.cpu_time_s = evals * 1e-3;  // 1 ms of CPU per call
   r.status = "budget_exhausted";
   for (const auto& [e, best] : history) {
     HistoryPoint h;
@@ -57,6 +58,7 @@ RunRecord rec(const std::string& solver, std::uint64_t seed, double f, bool feas
     h.calls.fitness = e - e / 4;  // penalized calls are stored with the fitness calls
     h.calls.smooth_value = e / 8;
     h.calls.smooth_derivatives = e / 4 - e / 8;
+    h.cpu_seconds = e * 1e-3;
     r.history.push_back(h);
   }
   r.x = {1, 2, 3};
@@ -95,18 +97,37 @@ TEST(BenchAggregates, HandComputed) {
   //  10.03, 10.01: run 1 at 900 only:                             (900+1000+1000)/1
   ASSERT_EQ(s.successes.size(), 7u);
   EXPECT_EQ(s.successes, (std::vector<int>{2, 2, 2, 2, 2, 1, 1}));
-  EXPECT_EQ(s.aRT, (std::vector<double>{650, 850, 1150, 1350, 1350, 2900, 2900}));
+  const std::vector<double> art = {650, 850, 1150, 1350, 1350, 2900, 2900};
+  EXPECT_EQ(s.aRT_on(Axis::evaluations), art);
   // No success: aRT infinite.
-  EXPECT_TRUE(std::isinf(summarize(runs, 5.0).aRT[2]));  // target 5.5: no run below 9
-  EXPECT_EQ(runtime_to(runs[0], 10.5), 500);
+  EXPECT_TRUE(std::isinf(summarize(runs, 5.0).aRT_on(Axis::evaluations)[2]));  // target 5.5
+  EXPECT_EQ(runtime(runs[0], 10.5, Axis::evaluations), 500.0);
   // Fitness-equivalent evaluations: run 1 reaches 10.5 at call 500, where it
   // had made 375 fitness, 62 smooth-value and 63 smooth-derivative calls
   // (rec() above): 375 + 2 x 62 + 3 x 63 = 688 with weights 2 and 3.
-  EXPECT_EQ(runtime_fe(runs[0], 10.5, {2, 3}), 688.0);
-  EXPECT_FALSE(runtime_fe(runs[2], 100.0, {2, 3}).has_value());  // infeasible
+  EXPECT_EQ(runtime(runs[0], 10.5, Axis::fitness_equivalent, {2, 3}), 688.0);
+  EXPECT_FALSE(runtime(runs[2], 100.0, Axis::fitness_equivalent, {2, 3}).has_value());
   // With unit weights fitness-equivalent evaluations are calls: aRT_fe = aRT.
-  EXPECT_EQ(s.aRT_fe, s.aRT);
-  EXPECT_FALSE(runtime_to(runs[2], 100.0).has_value());
+  EXPECT_EQ(s.aRT_on(Axis::fitness_equivalent), art);
+  EXPECT_FALSE(runtime(runs[2], 100.0, Axis::evaluations).has_value());
+  // CPU seconds: 1 ms per call in rec(), so run 1 reaches 10.5 at 0.5 s and
+  // every aRT is the evaluations' over 1000 (the unsuccessful runs' whole
+  // CPU time, 1 s, counted as COCO does).
+  EXPECT_DOUBLE_EQ(*runtime(runs[0], 10.5, Axis::cpu_seconds), 0.5);
+  for (size_t k = 0; k < art.size(); ++k) {
+    EXPECT_NEAR(s.aRT_on(Axis::cpu_seconds)[k], art[k] / 1000, 1e-12) << k;
+    // The bootstrap interval contains the estimate.
+    EXPECT_LE(s.aRT_ci_on(Axis::cpu_seconds)[k].lower, s.aRT_on(Axis::cpu_seconds)[k]);
+    EXPECT_GE(s.aRT_ci_on(Axis::cpu_seconds)[k].upper, s.aRT_on(Axis::cpu_seconds)[k]);
+  }
+  // Records without CPU stamps (written before them): no CPU axis, the
+  // other axes unchanged.
+  auto old = runs;
+  for (RunRecord& r : old)
+    for (HistoryPoint& h : r.history) h.cpu_seconds = NAN;
+  const SolverSummary o = summarize(old, 10.0);
+  EXPECT_TRUE(std::isnan(o.aRT_on(Axis::cpu_seconds)[0]));
+  EXPECT_EQ(o.aRT_on(Axis::evaluations), art);
 }
 
 TEST(BenchAggregates, OutputsFromARunsFile) {
@@ -121,6 +142,7 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   const auto back = read_runs((dir / "runs.jsonl").string());
   ASSERT_EQ(back.size(), 4u);
   EXPECT_EQ(back[1].history, runs[1].history);
+  EXPECT_EQ(back[1].history[1].cpu_seconds, runs[1].history[1].cpu_seconds);  // 0.8 s
   Config c;
   c.scenarios = {"paper-free"};
   c.solvers = {"B", "A", "C"};  // C asked for but never run
@@ -137,7 +159,7 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find(",2,650.0,2,850.0,2,1150.0,2,1350.0,2,1350.0,1,2900.0,1,2900.0,"),
+  EXPECT_NE(csv.find(",2,650.0,650.0,0.6500,2,850.0,850.0,0.8500,2,1150.0,1150.0,1.1500,2,1350.0,1350.0,1.3500,2,1350.0,1350.0,1.3500,1,2900.0,2900.0,2.9000,1,2900.0,2900.0,2.9000,"),
             std::string::npos)
       << csv;
   // ECDF over the 16 targets 10 (1 + 10^(k/5)), k = -15..0 (f_ref = 10, A's
@@ -575,7 +597,7 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   c.scenarios = {"obstacles/k1/1", "obstacles/k1/2"};
   c.solvers = {"A", "B"};
   const auto ecdfs = aggregated_ecdfs(c, {a1, a2, b1}, sums);
-  ASSERT_EQ(ecdfs.size(), 4u);  // obstacles and all, on two axes
+  ASSERT_EQ(ecdfs.size(), 6u);  // obstacles and all, on three axes
   for (const AggregatedEcdf& e : ecdfs) {
     ASSERT_EQ(e.fractions.size(), 2u);
     EXPECT_EQ(e.fractions[0].first, "A");
@@ -591,8 +613,9 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_EQ(sc[0].dimension, 9);
   EXPECT_EQ(sc[0].runs, 2);
   EXPECT_EQ(sc[0].successes, 1);
-  EXPECT_DOUBLE_EQ(sc[0].aRT, 1100.0);
-  EXPECT_TRUE(std::isinf(sc[1].aRT));
+  EXPECT_DOUBLE_EQ(sc[0].aRT_on(Axis::evaluations), 1100.0);
+  EXPECT_DOUBLE_EQ(sc[0].aRT_on(Axis::cpu_seconds), 1.1);  // 1 ms per call in rec()
+  EXPECT_TRUE(std::isinf(sc[1].aRT_on(Axis::evaluations)));
   EXPECT_EQ(family_of("obstacles/k2/3"), "obstacles");
   EXPECT_EQ(family_of("paper/free"), "paper");
   EXPECT_EQ(family_of("paper-free"), "paper-free");

@@ -326,6 +326,49 @@ TEST(Log, SmoothSolversAreNotChargedForScoring) {
   }
 }
 
+// The CPU stamps (HistoryPoint::cpu_seconds) follow the work: every call of
+// this problem does the same arithmetic, so the run's CPU time when call k
+// returned is k / N of the whole (the oracle), within the map's knots (2 ms
+// of a ~0.3 s run) and the clock's jitter; stamps never decrease and never
+// pass the run's CPU time.
+TEST(Log, CpuStampsFollowTheWork) {
+  class Burn : public Problem {
+   public:
+    std::string name() const override { return "burn"; }
+    int dimension() const override { return 1; }
+    const std::vector<double>& lower() const override { return lo_; }
+    const std::vector<double>& upper() const override { return hi_; }
+    int num_constraints() const override { return 0; }
+
+   protected:
+    double evaluate_fitness(const double* x) const override {
+      volatile double acc = 0;
+      for (int i = 0; i < 40000; ++i) acc = acc + std::sqrt(i + x[0]);
+      return x[0] + 0 * acc;
+    }
+    void evaluate_smooth(const double* x, double* obj, double* g, double*, double*) const override {
+      *obj = x[0];
+      if (g) g[0] = 1;
+    }
+
+   private:
+    std::vector<double> lo_{0}, hi_{1};
+  };
+  const Burn p;
+  const Result r = solve("random", p, 3000, 7);
+  ASSERT_GT(r.history.size(), 3u);
+  ASSERT_GT(r.cpu_time_s, 0.0);
+  const long n = r.calls.total();
+  double last = 0;
+  for (const HistoryPoint& h : r.history) {
+    EXPECT_GE(h.cpu_seconds, last);
+    EXPECT_LE(h.cpu_seconds, r.cpu_time_s + 1e-9);
+    EXPECT_NEAR(h.cpu_seconds / r.cpu_time_s, double(h.evaluations) / n, 0.05)
+        << "call " << h.evaluations << " of " << n;
+    last = h.cpu_seconds;
+  }
+}
+
 // A chain's history is the whole chain's, numbered from its first call;
 // each stage's is its own, numbered from the stage's first call.
 TEST(Log, ChainAndStageHistories) {
