@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "bench/bench.hpp"
 #include "bench/writers.hpp"
@@ -36,29 +37,35 @@ std::string quote(const std::string& s) {
 }
 
 // Header of a script that draws one figure as SVG, then PNG.
-std::string terminals(const std::string& stem, int w, int h, const std::string& body) {
+std::string terminals(const std::string& stem, int w, int h, const std::string& body,
+                      bool png = true) {
   std::ostringstream os;
   os << "# Written by armplan plot; run with: gnuplot " << stem << ".gp\n"
-     << "set terminal svg size " << w << "," << h << " dynamic enhanced font 'Sans,12'\n"
-     << "set output '" << stem << ".svg'\n"
-     << body << "set terminal pngcairo size " << w << "," << h << " enhanced font 'Sans,11'\n"
-     << "set output '" << stem << ".png'\nreplot\nunset output\n";
+     << "reset\nset terminal svg size " << w << "," << h << " dynamic enhanced font 'Sans,12'\n"
+     << "set output '" << stem << ".svg'\n" << body;
+  if (png)
+    os << "set terminal pngcairo size " << w << "," << h << " enhanced font 'Sans,11'\n"
+       << "set output '" << stem << ".png'\nreplot\n";
+  os << "unset output\n";
   return os.str();
 }
 
-void run_gnuplot(const fs::path& rel, const std::string& script) {
+// Runs the scripts in one gnuplot process (each starts with reset).
+void run_gnuplot(const fs::path& rel, const std::vector<std::string>& scripts) {
   const fs::path dir = fs::absolute(rel);
   const fs::path err = dir / ".gnuplot-stderr.txt";
-  const std::string cmd = "cd " + quote(dir.string()) + " && gnuplot " + quote(script) + " 2> " +
-                          quote(err.string());
+  std::ostringstream os;  // (not string +: GCC 12 warns falsely on it, -Wrestrict)
+  os << "cd " << quote(dir.string()) << " && gnuplot";
+  for (const std::string& script : scripts) os << ' ' << quote(script);
+  os << " 2> " << quote(err.string());
+  const std::string cmd = os.str();
   const int rc = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream ss;
   ss << in.rdbuf();
   std::error_code ec;
   fs::remove(err, ec);
-  if (rc != 0)
-    throw std::runtime_error("gnuplot failed on " + (dir / script).string() + ": " + ss.str());
+  if (rc != 0) throw std::runtime_error("gnuplot failed in " + dir.string() + ": " + ss.str());
 }
 
 std::string num(double v) {
@@ -204,7 +211,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
 
   std::ostringstream a;
   a << "# Written by armplan plot; run with: gnuplot animation.gp\n"
-    << "set terminal gif animate delay 6 size 520,480 font 'Sans,10'\nset output 'arm.gif'\n"
+    << "reset\nset terminal gif animate delay 6 size 520,480 font 'Sans,10'\nset output 'arm.gif'\n"
     << "set size ratio -1\nset xrange [" << lo_x - pad << ":" << hi_x + pad << "]\nset yrange ["
     << lo_y - pad << ":" << hi_y + pad << "]\nset grid\nunset key\nset title " << esc_title << "\n"
     << "do for [k=0:" << F - 1 << "] {\n  plot ";
@@ -217,14 +224,108 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
   rep.scripts = {"path.gp", "angles.gp", "velocities.gp", "torques.gp", "animation.gp"};
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc);
+    run_gnuplot(dir, rep.scripts);
     rep.figures = {"path.svg", "path.png", "angles.svg", "angles.png", "velocities.svg",
                    "velocities.png", "torques.svg", "torques.png", "arm.gif"};
   }
   return rep;
 }
 
-PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) {
+namespace {
+
+const char* axis_label(bench::Axis a) {
+  switch (a) {
+    case bench::Axis::evaluations: return "evaluations (calls of any kind)";
+    case bench::Axis::fitness_equivalent: return "fitness-equivalent evaluations";
+    case bench::Axis::cpu_seconds: return "CPU seconds";
+  }
+  return "";
+}
+
+// Across the scenarios (COCO's aggregated views): the runtime ECDF of
+// (run, target) pairs per family and overall on each cost axis, and aRT to
+// 1% against the dimension (scaling) on the fitness-equivalent and CPU axes.
+void plot_across(const bench::Config& config, const std::vector<bench::RunRecord>& runs,
+                 const std::vector<bench::ScenarioSummary>& summaries, const fs::path& dir,
+                 bool png, PlotReport& rep) {
+  for (const bench::AggregatedEcdf& e : bench::aggregated_ecdfs(config, runs, summaries)) {
+    if (e.fractions.empty()) continue;
+    const std::string stem =
+        "ecdf_agg_" + bench::file_tag(e.group) + "_" + bench::to_string(e.axis);
+    std::ostringstream d, arr;
+    arr << "array S[" << e.fractions.size() << "] = [";
+    for (size_t k = 0; k < e.fractions.size(); ++k) {
+      const auto& [solver, fr] = e.fractions[k];
+      arr << (k ? ", " : "") << quote(solver);
+      d << "# " << solver << ": budget fraction\n";
+      for (size_t g = 0; g < e.grid.size(); ++g) d << num(e.grid[g]) << " " << num(fr[g]) << "\n";
+      d << "\n\n";
+    }
+    arr << "]\ndash(k) = 1 + int((k - 1) / 8)\n";
+    int instances = 0;
+    for (const std::string& s : config.scenarios)
+      instances += e.group == "all" || bench::family_of(s) == e.group;
+    if (e.group != "all" && instances < 2) continue;  // one instance: its own ECDF figure
+    write(dir / (stem + ".dat"), d.str());
+    std::ostringstream g;
+    g << arr.str() << "set title \"runtime ECDF, " << (e.group == "all" ? "all" : e.group)
+      << " (" << instances
+      << " instances): (run, target) pairs, 16 targets f_{ref} (1 + 10^{-3..0}) per instance\" noenhanced\n"
+      << "set logscale x\nset format x '10^{%T}'\nset xlabel '" << axis_label(e.axis) << "'\n"
+      << "set ylabel 'fraction of (run, target) pairs reached'\nset yrange [0:1]\nset grid\n"
+      << "set key outside right noenhanced\n"
+      << "plot for [k=1:" << e.fractions.size() << "] '" << stem
+      << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
+    write(dir / (stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
+    rep.add(stem, png);
+  }
+  const std::vector<bench::ScalingPoint> sc = bench::scaling(config, runs, summaries);
+  std::set<int> dims;
+  for (const auto& p : sc) dims.insert(p.dimension);
+  if (dims.size() < 2) return;  // one dimension: nothing to scale against
+  std::vector<std::string> solvers;
+  for (const std::string& s : config.solvers)
+    for (const auto& p : sc)
+      if (p.solver == s) {
+        solvers.push_back(s);
+        break;
+      }
+  std::ostringstream d, arr;
+  arr << "array S[" << solvers.size() << "] = [";
+  for (size_t k = 0; k < solvers.size(); ++k) {
+    arr << (k ? ", " : "") << quote(solvers[k]);
+    d << "# " << solvers[k] << ": dimension aRT_1pct_fitness_equivalent aRT_1pct_cpu_seconds\n";
+    for (const auto& p : sc)
+      if (p.solver == solvers[k])
+        d << p.dimension << " " << num(p.aRT_on(bench::Axis::fitness_equivalent)) << " "
+          << num(p.aRT_on(bench::Axis::cpu_seconds)) << "\n";
+    d << "\n\n";
+  }
+  arr << "]\ndash(k) = 1 + int((k - 1) / 8)\n";
+  write(dir / "scaling.dat", d.str());
+  for (const auto& [stem, col, label] :
+       {std::tuple<std::string, int, std::string>{"scaling_fitness_equivalent", 2,
+                                                  "aRT to 1%, fitness-equivalent evaluations"},
+        {"scaling_cpu_seconds", 3, "aRT to 1%, CPU seconds"}}) {
+    std::ostringstream g;
+    g << arr.str() << "set title 'scaling: aRT to f_{ref} (1 + 1%) against the number of genes, "
+      << "runs of each dimension pooled (missing: no success)'\n"
+      << "set logscale y\nset xlabel 'dimension (genes)'\nset ylabel '" << label << "'\n"
+      << "set xtics (";
+    int k = 0;
+    for (int dim : dims) g << (k++ ? ", " : "") << dim;
+    g << ")\nset grid\nset key outside right noenhanced\nset offsets 0.5, 0.5, 0, 0\n"
+      << "plot for [k=1:" << solvers.size() << "] 'scaling.dat' index (k-1) using 1:" << col
+      << " with linespoints lw 2 pt 7 lc k dt dash(k) title S[k]\n";
+    write(dir / (stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
+    rep.add(stem, png);
+  }
+}
+
+}  // namespace
+
+PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
+                      const BenchPlotOptions& options) {
   const fs::path in = bench_dir, dir = out_dir;
   for (const char* f : {"config.json", "runs.jsonl"})
     if (!fs::exists(in / f))
@@ -239,10 +340,14 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) 
   if (ec || !fs::is_directory(dir)) throw InputError("--out '" + out_dir + "': cannot create the folder");
 
   PlotReport rep;
-  for (const std::string& scen : config.scenarios) {
+  std::vector<bench::ScenarioSummary> summaries;
+  for (const std::string& scen : config.scenarios)
+    summaries.push_back(bench::summarize_scenario(config, scen, runs));
+  for (size_t si = 0; si < config.scenarios.size(); ++si) {
+    const std::string& scen = config.scenarios[si];
     const std::vector<bench::RunRecord> sr = bench::of(runs, scen);
-    if (sr.empty()) continue;
-    const bench::ScenarioSummary summary = bench::summarize_scenario(config, scen, runs);
+    if (sr.empty() || !options.per_scenario) continue;
+    const bench::ScenarioSummary& summary = summaries[si];
     const bench::Curves curves = bench::curves(sr, config.solvers, summary.f_ref);
     std::vector<std::string> names;
     for (const auto& series : curves.series) names.push_back(series.solver);
@@ -286,14 +391,14 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) 
           "filledcurves fs transparent solid 0.10 noborder lc k notitle, \\\n"
        << "     for [k=1:" << N << "] 'convergence_" << tag
        << ".dat' index (k-1) using 1:3 with lines lw 2 lc k dt dash(k) title S[k]\n";
-    write(dir / ("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str()));
+    write(dir / ("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str(), options.png));
     std::ostringstream g2;
     g2 << arr.str() << "set title 'runtime ECDF on " << scen
        << ": 16 targets f_{ref} (1 + 10^{-3..0})'\n"
        << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'fraction of (run, target) pairs reached'\n"
        << "set yrange [0:1]\nset grid\nset key outside right noenhanced\n"
        << "plot for [k=1:" << N << "] 'ecdf_" << tag << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
-    write(dir / ("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str()));
+    write(dir / ("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str(), options.png));
     std::ostringstream g3;
     g3 << "set title \"criteria on " << scen << " (medians over feasible runs), cf. the paper's fig. 12\"\n"
        << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
@@ -301,16 +406,13 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir) 
        << "set ylabel 'value'\nset yrange [0:*]\nset bmargin 10\nset rmargin 8\n"
        << "plot 'criteria_" << tag << ".dat' using 2:xtic(1) title 't_T (s)', '' using 3 title 'f_q (rad)', "
           "'' using 4 title 'f_c (m)'\n";
-    write(dir / ("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str()));
-    for (const char* k : {"convergence_", "ecdf_", "criteria_"}) {
-      rep.scripts.push_back(k + tag + ".gp");
-      rep.figures.push_back(k + tag + ".svg");
-      rep.figures.push_back(k + tag + ".png");
-    }
+    write(dir / ("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str(), options.png));
+    for (const char* k : {"convergence_", "ecdf_", "criteria_"}) rep.add(k + tag, options.png);
   }
+  plot_across(config, runs, summaries, dir, options.png, rep);
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    for (const std::string& sc : rep.scripts) run_gnuplot(dir, sc);
+    if (!rep.scripts.empty()) run_gnuplot(dir, rep.scripts);
   } else {
     rep.figures.clear();
   }

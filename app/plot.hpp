@@ -18,6 +18,17 @@ struct PlotReport {
   std::vector<std::string> figures;  // written figure files
   std::vector<std::string> scripts;
   bool gnuplot = false;              // whether gnuplot was found and ran
+  // A figure STEM: its script STEM.gp and STEM.svg (and STEM.png).
+  void add(const std::string& stem, bool png = true) {
+    scripts.push_back(stem + ".gp");
+    figures.push_back(stem + ".svg");
+    if (png) figures.push_back(stem + ".png");
+  }
+};
+
+struct BenchPlotOptions {
+  bool png = true;           // PNG beside each SVG
+  bool per_scenario = true;  // each scenario's convergence, ECDF and criteria figures
 };
 
 // The paper's figures for one solution (figs. 4-11): Cartesian path with
@@ -28,10 +39,14 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
                          const std::string& title, const std::string& dir,
                          const PlotOptions& options = {});
 
-// The bench figures from a bench folder: convergence (median and quartile
-// band per solver), the ECDF of runtimes to the targets, and a bar chart of
-// the criteria (median over feasible runs) like the paper's fig. 12.
-PlotReport plot_bench(const std::string& bench_dir, const std::string& dir);
+// The bench figures from a bench folder: per scenario, convergence (median
+// and quartile band per solver), the ECDF of runtimes to the targets, and a
+// bar chart of the criteria (median over feasible runs) like the paper's
+// fig. 12; across the scenarios, the aggregated runtime ECDFs per family and
+// overall on each cost axis (ecdf_agg_GROUP_AXIS) and, with more than one
+// dimension, aRT to 1% against the dimension (scaling_AXIS).
+PlotReport plot_bench(const std::string& bench_dir, const std::string& dir,
+                      const BenchPlotOptions& options = {});
 
 // Whether gnuplot is on the PATH.
 bool have_gnuplot();

@@ -3,6 +3,10 @@
 // script cleanly, and without gnuplot the data and scripts are still written.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
+#include <sstream>
+
 #include "test_util.hpp"
 
 #include <cstdlib>
@@ -112,7 +116,9 @@ TEST(Plot, BenchFigures) {
   bench::run(c, sink);
   const fs::path dir = bdir / "figures";
   const PlotReport rep = plot_bench(bdir.string(), dir.string());
-  ASSERT_EQ(rep.figures.size(), 12u);
+  // 3 per scenario and the aggregated ECDF over both on 3 axes (one
+  // dimension: no scaling figure), each as SVG and PNG.
+  ASSERT_EQ(rep.figures.size(), 2u * (2 * 3 + 3));
   for (const std::string& f : rep.figures) {
     ASSERT_TRUE(fs::exists(dir / f)) << f;
     EXPECT_GT(fs::file_size(dir / f), 0u) << f;
@@ -120,6 +126,35 @@ TEST(Plot, BenchFigures) {
   const std::string svg = slurp(dir / "convergence_paper-free.svg");
   EXPECT_NE(svg.find(">ga<"), std::string::npos);
   EXPECT_NE(svg.find(">random<"), std::string::npos);
+  // The aggregated ECDF's end, against a count from runs.jsonl: (run, target)
+  // pairs with the run verified and its best-so-far at or below the target,
+  // 16 targets f_ref (1 + 10^(k/5)) per scenario, f_ref its best verified run.
+  {
+    const auto runs = bench::read_runs((bdir / "runs.jsonl").string());
+    std::map<std::string, double> fref;
+    for (const auto& r : runs)
+      if (r.feasible) fref[r.scenario] = std::min(fref.count(r.scenario) ? fref[r.scenario] : INFINITY, r.fitness);
+    for (int which = 0; which < 2; ++which) {
+      const std::string solver = which ? "random" : "ga";
+      int hit = 0, pairs = 0;
+      for (const auto& r : runs) {
+        if (r.solver != solver) continue;
+        for (int k = -15; k <= 0; ++k, ++pairs)
+          hit += r.feasible && r.fitness <= fref[r.scenario] * (1 + std::pow(10.0, k / 5.0));
+      }
+      // The block of this solver in the data file: its last line.
+      std::istringstream in(slurp(dir / "ecdf_agg_all_evaluations.dat"));
+      std::string line, last;
+      int block = -1;
+      while (std::getline(in, line)) {
+        if (line.rfind("# ", 0) == 0) ++block;
+        else if (!line.empty() && block == which) last = line;
+      }
+      ASSERT_FALSE(last.empty()) << solver;
+      const double fraction = std::stod(last.substr(last.find(' ') + 1));
+      EXPECT_NEAR(fraction, double(hit) / pairs, 1e-9) << solver;
+    }
+  }
   const std::string crit = slurp(dir / "criteria_paper-obstacle.dat");
   EXPECT_NE(crit.find("\"paper Table 1\" 7.23 5.78 3.42"), std::string::npos) << crit;
   EXPECT_THROW(plot_bench(fresh("empty").string(), dir.string()), InputError);
