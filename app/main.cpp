@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -308,6 +309,13 @@ int cmd_paper(const PaperArgs& a) {
 // is left here are those that need words of their own: --solver-set (a
 // preset list of solvers), --problem-suite (a suite of problem instances,
 // problem/suite.hpp), --ref.
+// This program's own file, for the bench's worker processes.
+std::string self_executable() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.string();
+}
+
 struct BenchExtras {
   std::string solver_set, problem_suite;
   bool scenarios_given = false;
@@ -334,12 +342,31 @@ int cmd_bench(bench::Config c, const BenchExtras& a) {
     if (!v) throw InputError("--ref '" + item + "': expected VALUE or SCENARIO=VALUE");
     c.refs[name] = *v;
   }
-  bench::run(c, std::cerr);
+  c.worker = self_executable();
+  const int lost = bench::run(c, std::cerr);
   std::cout << "wrote " << c.out << "/summary.md, summary.csv, summary.json, runs.csv, runs.jsonl, "
             << "ecdf.csv, convergence.csv\n";
   std::ifstream md(c.out + "/summary.md");
   std::cout << md.rdbuf();
+  if (lost > 0) {
+    std::cerr << "armplan: error: " << lost
+              << " runs were lost to a crash or a timeout (status in runs.jsonl)\n";
+    return 3;
+  }
   return 0;
+}
+
+// `armplan bench-worker` (hidden): one run of a bench in its own process,
+// its record on stdout (bench/runner.cpp starts it).
+struct WorkerArgs {
+  std::string dir, scenario, solver;
+  std::uint64_t seed = 1;
+};
+
+int cmd_bench_worker(const WorkerArgs& a) {
+  const bench::Config c = bench::read_config(a.dir);
+  std::cout << bench::to_json(bench::execute_job(c, a.scenario, a.solver, a.seed)).dump() << "\n";
+  return std::cout.flush() ? 0 : 1;
 }
 
 // `armplan export BENCHDIR`: the bench's runs in the IOHprofiler format.
@@ -448,6 +475,20 @@ int main(int argc, char** argv) {
                     "suites/armplan-v1-references.json");
   bench->add_flag("--update-references", bc.update_references,
                   "write back the entries this bench's verified runs beat");
+  bench->add_flag("--isolate", bc.isolate,
+                  "every run in its own worker process (a crash or a timeout loses that run "
+                  "only); without it, only the runs of solvers that are not thread-safe are");
+  bench->add_option("--timeout", bc.timeout_s, "seconds per run in a worker process before it is "
+                    "killed and recorded as timeout (default: none)")
+      ->check(CLI::PositiveNumber);
+
+  WorkerArgs wa;
+  auto* worker = app.add_subcommand("bench-worker", "");  // hidden: started by bench
+  worker->group("");
+  worker->add_option("--dir", wa.dir)->required();
+  worker->add_option("--scenario", wa.scenario)->required();
+  worker->add_option("--solver", wa.solver)->required();
+  add_integer(worker, "--seed", wa.seed, 0, kMaxSeed, "seed");
 
   // `armplan references`: a bench preset that makes or improves a references
   // file: the strongest methods, long runs, several seeds.
@@ -502,6 +543,7 @@ int main(int argc, char** argv) {
       rc.resume = true;
       return cmd_bench(rc, rx);
     }
+    if (*worker) return cmd_bench_worker(wa);
     if (*plot) return cmd_plot(pl);
     if (*suite_list) return cmd_suite_list(su);
     if (*exporter) return cmd_export(export_dir, export_out);

@@ -448,9 +448,15 @@ std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::ui
 
 std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>& runs,
                                   const std::vector<ScenarioSummary>& summaries, double eps) {
+  // A scenario's dimension: the genes of its runs (a run lost with its worker
+  // process has no point).
+  std::map<std::string, int> dim;
+  for (const RunRecord& r : runs)
+    if (!r.x.empty()) dim[r.scenario] = static_cast<int>(r.x.size());
   std::map<int, std::map<std::string, ScalingPoint>> by;
   for (const RunRecord& r : runs) {
-    const int d = static_cast<int>(r.x.size());
+    if (!dim.count(r.scenario)) continue;
+    const int d = dim.at(r.scenario);
     ScalingPoint& p = by[d][r.solver];
     p.dimension = d;
     p.solver = r.solver;

@@ -88,6 +88,15 @@ struct Config {
   bool update_references = false;
   std::map<std::string, double> reference_values;  // filled by run() from the file
   std::map<std::string, CostWeights> weights;       // filled by run(): per scenario
+  // Worker processes (bench/worker.hpp): `worker` is the armplan executable
+  // (its hidden `bench-worker` command runs one job); when set and more than
+  // one job runs at a time, the runs of solvers that are not thread-safe run
+  // in worker processes, in parallel; with `isolate`, every run does. A
+  // worker that dies of a signal, or outlives `timeout_s` (> 0), loses its
+  // run only: recorded with status "crashed" or "timeout".
+  std::string worker;
+  bool isolate = false;
+  double timeout_s = 0;
 };
 // What config.json holds (the configuration a resume must match).
 nlohmann::ordered_json config_json(const Config& c);
@@ -237,8 +246,14 @@ std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>&
 
 // ---- runner and writers ----------------------------------------------------
 
-// Validates (throws InputError), runs what is not done yet, writes every output.
-void run(const Config& config, std::ostream& progress);
+// Validates (throws InputError), runs what is not done yet, writes every
+// output. Returns the number of runs lost to a crash or a timeout.
+int run(const Config& config, std::ostream& progress);
+
+// One run of a bench, in this process: what a worker process does (armplan
+// bench-worker). The budget and polish_top are those of `c`.
+RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,
+                      std::uint64_t seed);
 
 // Aggregates and outputs from the runs already in config.out/runs.jsonl.
 void write_outputs(const Config& config, const std::vector<RunRecord>& runs);

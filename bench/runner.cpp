@@ -1,6 +1,9 @@
 // The bench runner: validation, resume, the job list, the worker pool with
 // its scheduler, progress.
+#include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <functional>
 #include <condition_variable>
@@ -21,6 +24,15 @@
 #include "problem/io/scenario_yaml.hpp"
 #include "problem/rng.hpp"
 #include "problem/trajectory_problem.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
 
 namespace armplan::bench {
 namespace fs = std::filesystem;
@@ -75,26 +87,122 @@ RunRecord execute(const std::string& scenario_name, const Scenario& scenario,
   return rec;
 }
 
+// A record for a run lost with its worker process.
+RunRecord lost_run(const std::string& scenario, const std::string& solver, std::uint64_t seed,
+                   const Config& c, const std::string& status, double wall) {
+  RunRecord r;
+  r.scenario = scenario;
+  r.solver = solver;
+  r.seed = seed;
+  r.budget = c.budget;
+  r.fitness = r.f_ot = r.f_q = r.f_c = r.t_T = NAN;
+  r.peak_torque_ratio = r.min_clearance = NAN;
+  r.wall_time_s = wall;
+  r.status = status;
+  return r;
+}
+
+// Runs one job in a worker process: `c.worker bench-worker --dir DIR
+// --scenario S --solver V --seed N` (no shell), its record read from the
+// worker's stdout. A signal or the timeout loses the run (a record says how);
+// any other failure of the worker is an error of the bench.
+RunRecord execute_in_worker(const Config& c, const std::string& scenario,
+                            const std::string& solver, std::uint64_t seed) {
+  int fd[2];
+  if (pipe2(fd, O_CLOEXEC) != 0) throw std::runtime_error("bench: cannot create a pipe");
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fd[1], STDOUT_FILENO);
+  std::vector<std::string> args = {c.worker, "bench-worker", "--dir", c.out, "--scenario",
+                                   scenario, "--solver", solver, "--seed", std::to_string(seed)};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int rc = posix_spawn(&pid, c.worker.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  close(fd[1]);
+  if (rc != 0) {
+    close(fd[0]);
+    throw std::runtime_error("bench: cannot start the worker '" + c.worker + "': " + std::strerror(rc));
+  }
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  std::string output;
+  bool timed_out = false;
+  char buf[65536];
+  while (true) {
+    int wait_ms = -1;
+    if (c.timeout_s > 0) {
+      const double left = c.timeout_s - elapsed();
+      if (left <= 0) {
+        timed_out = true;
+        break;
+      }
+      wait_ms = static_cast<int>(std::ceil(left * 1000));
+    }
+    pollfd p{fd[0], POLLIN, 0};
+    const int n = poll(&p, 1, wait_ms);
+    if (n < 0 && errno == EINTR) continue;
+    if (n == 0) continue;  // the deadline is checked above
+    const ssize_t got = read(fd[0], buf, sizeof buf);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) break;  // end of output: the worker closed it or ended
+    output.append(buf, static_cast<size_t>(got));
+  }
+  close(fd[0]);
+  if (timed_out) kill(pid, SIGKILL);
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  const double wall = elapsed();
+  if (timed_out) {
+    std::ostringstream os;
+    os << "timeout: killed after " << std::fixed << std::setprecision(1) << c.timeout_s << " s";
+    return lost_run(scenario, solver, seed, c, os.str(), wall);
+  }
+  if (WIFSIGNALED(st))
+    return lost_run(scenario, solver, seed, c,
+                    "crashed: signal " + std::to_string(WTERMSIG(st)) + " (" +
+                        strsignal(WTERMSIG(st)) + ")", wall);
+  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+    throw std::runtime_error("bench: the worker of " + scenario + " / " + solver + " / seed " +
+                             std::to_string(seed) + " failed (exit status " +
+                             std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ")");
+  try {
+    return run_from_json(nlohmann::json::parse(output));
+  } catch (const std::exception& e) {
+    throw std::runtime_error("bench: the worker of " + scenario + " / " + solver + " / seed " +
+                             std::to_string(seed) + " wrote no valid record: " + e.what());
+  }
+}
+
 // Hands out jobs so that at most one job of a solver that is not thread-safe
 // runs at a time; a worker never waits while a job it may start is pending.
 class Scheduler {
  public:
   explicit Scheduler(std::vector<bool> exclusive) : exclusive_(std::move(exclusive)), taken_(exclusive_.size()) {}
-  // The next job to run, or none when every job is taken or an error stopped the bench.
+  // The next job to run, or none when every job is taken or an error stopped
+  // the bench. Exclusive jobs first, whenever none is running: they can use
+  // one core only, so their lane is kept busy from the start while the other
+  // workers take the thread-safe jobs (else the exclusive jobs left at the end
+  // run one at a time on an otherwise idle machine).
   std::optional<size_t> take() {
     std::unique_lock<std::mutex> lock(mutex_);
     while (true) {
       if (stopped_) return std::nullopt;
       bool pending = false;
+      std::optional<size_t> safe;
       for (size_t i = first_; i < exclusive_.size(); ++i) {
         if (taken_[i]) continue;
         pending = true;
-        if (exclusive_[i] && exclusive_busy_) continue;
-        taken_[i] = true;
-        if (exclusive_[i]) exclusive_busy_ = true;
-        while (first_ < taken_.size() && taken_[first_]) ++first_;
-        return i;
+        if (exclusive_[i] && !exclusive_busy_) return take_job(i);
+        if (!exclusive_[i] && !safe) safe = i;
+        if (safe && exclusive_busy_) break;
       }
+      if (safe) return take_job(*safe);
       if (!pending) return std::nullopt;
       cv_.wait(lock);  // only exclusive jobs are left and one is running
     }
@@ -111,6 +219,12 @@ class Scheduler {
   }
 
  private:
+  size_t take_job(size_t i) {  // with the lock held
+    taken_[i] = true;
+    if (exclusive_[i]) exclusive_busy_ = true;
+    while (first_ < taken_.size() && taken_[first_]) ++first_;
+    return i;
+  }
   std::vector<bool> exclusive_;
   std::vector<bool> taken_;
   size_t first_ = 0;
@@ -303,7 +417,14 @@ std::map<std::string, CostWeights> cost_weights(const Config& c, const Prepared&
 
 }  // namespace
 
-void run(const Config& config, std::ostream& progress) {
+RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,
+                      std::uint64_t seed) {
+  const Scenario s = resolve_scenario(scenario);
+  const std::unique_ptr<Optimizer> o = make_solver(default_registry(), solver);
+  return execute(scenario, s, solver, *o, seed, c);
+}
+
+int run(const Config& config, std::ostream& progress) {
   Config c = config;
   References refs;
   if (!c.references.empty()) {
@@ -317,10 +438,20 @@ void run(const Config& config, std::ostream& progress) {
   const size_t all = static_cast<size_t>(c.seeds) * c.scenarios.size() * c.solvers.size();
   if (jobs.size() < all) progress << "resuming: " << all - jobs.size() << " runs already done\n";
 
-  std::vector<bool> exclusive;
-  for (const Job& j : jobs)
-    exclusive.push_back(p.solvers.at(j.solver)->thread_safety() == ThreadSafety::none);
+  const int n = std::max(1, std::min<int>(c.jobs > 0 ? c.jobs : hardware_threads(),
+                                          static_cast<int>(std::max<size_t>(1, jobs.size()))));
+  // In a worker process: every run with --isolate; else, when runs go in
+  // parallel, those of solvers that are not thread-safe (Ipopt's MUMPS), so
+  // that they need not wait for each other.
+  std::vector<bool> exclusive, in_worker;
+  for (const Job& j : jobs) {
+    const bool unsafe = p.solvers.at(j.solver)->thread_safety() == ThreadSafety::none;
+    const bool w = !c.worker.empty() && (c.isolate || (unsafe && n > 1));
+    in_worker.push_back(w);
+    exclusive.push_back(unsafe && !w);
+  }
   Scheduler scheduler(exclusive);
+  std::atomic<int> lost{0};
   std::ofstream out(fs::path(c.out) / "runs.jsonl", std::ios::app);
   std::mutex mutex;
   std::exception_ptr error;
@@ -330,8 +461,10 @@ void run(const Config& config, std::ostream& progress) {
       while (const std::optional<size_t> i = scheduler.take()) {
         try {
           const Job& j = jobs[*i];
-          RunRecord rec = execute(j.scenario, p.scenarios.at(j.scenario), j.solver,
-                                  *p.solvers.at(j.solver), j.seed, c);
+          RunRecord rec = in_worker[*i] ? execute_in_worker(c, j.scenario, j.solver, j.seed)
+                                        : execute(j.scenario, p.scenarios.at(j.scenario),
+                                                  j.solver, *p.solvers.at(j.solver), j.seed, c);
+          if (rec.status.rfind("crashed", 0) == 0 || rec.status.rfind("timeout", 0) == 0) ++lost;
           scheduler.done(*i);
           const std::string line = to_json(rec).dump() + "\n";
           std::lock_guard<std::mutex> lock(mutex);
@@ -345,8 +478,6 @@ void run(const Config& config, std::ostream& progress) {
         }
       }
     };
-    const int n = std::max(1, std::min<int>(c.jobs > 0 ? c.jobs : hardware_threads(),
-                                            static_cast<int>(std::max<size_t>(1, jobs.size()))));
     std::vector<std::thread> pool;
     for (int k = 0; k < n; ++k) pool.emplace_back(worker);
     for (auto& t : pool) t.join();
@@ -360,6 +491,9 @@ void run(const Config& config, std::ostream& progress) {
              << " instances improved or added in " << c.references << "\n";
   }
   write_outputs(c, done);
+  if (lost > 0)
+    progress << lost << " runs lost to a crash or a timeout of their worker (status in runs.jsonl)\n";
+  return lost;
 }
 
 }  // namespace armplan::bench

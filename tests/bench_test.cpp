@@ -620,3 +620,59 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_EQ(family_of("paper/free"), "paper");
   EXPECT_EQ(family_of("paper-free"), "paper-free");
 }
+
+// Worker processes (Config::worker): a run in a worker gives the record the
+// same run gives in this process (timing aside); a worker killed by a signal
+// or past the timeout loses its run only, recorded with its status, and
+// run() reports how many were lost. The worker here is a script that
+// crashes on seed 2, sleeps on seed 3 and otherwise is armplan itself.
+TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
+  const fs::path dir = fresh("workers");
+  fs::create_directories(dir);
+  const fs::path script = dir / "worker.sh";
+  {
+    std::ofstream f(script);
+    f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
+         "  prev=$a\ndone\n"
+         "if [ \"$seed\" = 2 ]; then kill -SEGV $$; fi\n"
+         "if [ \"$seed\" = 3 ]; then exec sleep 30; fi\n"
+         "exec " << ARMPLAN_EXE << " \"$@\"\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"random", "ipopt"};
+  c.seeds = 3;
+  c.budget = 300;
+  c.out = (dir / "bench").string();
+  c.worker = script.string();
+  c.isolate = true;
+  c.timeout_s = 2;
+  c.jobs = 2;
+  std::ostringstream sink;
+  EXPECT_EQ(run(c, sink), 4);  // seeds 2 and 3 of both solvers
+  const auto runs = read_runs(c.out + "/runs.jsonl");
+  ASSERT_EQ(runs.size(), 6u);
+  for (const RunRecord& r : runs) {
+    if (r.seed == 1) {
+      // The record of the same run in this process.
+      const RunRecord here = execute_job(c, r.scenario, r.solver, 1);
+      EXPECT_EQ(r.status, here.status);
+      EXPECT_EQ(r.x, here.x) << r.solver;
+      EXPECT_EQ(r.fitness, here.fitness) << r.solver;
+      EXPECT_EQ(r.calls, here.calls) << r.solver;
+      EXPECT_EQ(r.history, here.history) << r.solver;
+      EXPECT_TRUE(r.feasible) << r.solver;
+    } else if (r.seed == 2) {
+      EXPECT_EQ(r.status, "crashed: signal 11 (Segmentation fault)") << r.solver;
+      EXPECT_FALSE(r.feasible);
+    } else {
+      EXPECT_EQ(r.status, "timeout: killed after 2.0 s") << r.solver;
+      EXPECT_GE(r.wall_time_s, 2.0);
+      EXPECT_LT(r.wall_time_s, 20.0);
+    }
+  }
+  // The lost runs are failures in the tables: 1 success of 3 per solver.
+  const std::string md = armplan::testing_util::slurp(fs::path(c.out) / "summary.md");
+  EXPECT_NE(md.find("| random | 1/3 |"), std::string::npos) << md;
+}
