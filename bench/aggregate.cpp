@@ -400,10 +400,14 @@ std::vector<AggregatedEcdf> aggregated_ecdfs(const Config& c, const std::vector<
   return out;
 }
 
-std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed) {
-  // ranks[s][solver]: the solver's rank on scenario s (solvers with runs only).
+namespace {
+
+// Each scenario's ranks of its solvers with runs (ranked by median final
+// fitness over all runs, infeasible last; ties share the mean rank), and the
+// solvers in order of first appearance.
+std::vector<std::map<std::string, double>> scenario_ranks(
+    const std::vector<ScenarioSummary>& summaries, std::vector<std::string>* solvers) {
   std::vector<std::map<std::string, double>> ranks;
-  std::vector<std::string> solvers;
   for (const ScenarioSummary& s : summaries) {
     std::vector<std::pair<double, std::string>> v;
     for (const SolverSummary& x : s.solvers)
@@ -416,10 +420,19 @@ std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::ui
       for (size_t k = i; k < j; ++k) r[v[k].second] = 0.5 * (i + 1 + j);  // mean of i+1 .. j
       i = j;
     }
-    for (const auto& [name, rank] : r)
-      if (std::find(solvers.begin(), solvers.end(), name) == solvers.end()) solvers.push_back(name);
+    for (const auto& x : s.solvers)
+      if (r.count(x.solver) && std::find(solvers->begin(), solvers->end(), x.solver) == solvers->end())
+        solvers->push_back(x.solver);
     ranks.push_back(std::move(r));
   }
+  return ranks;
+}
+
+}  // namespace
+
+std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed) {
+  std::vector<std::string> solvers;
+  const std::vector<std::map<std::string, double>> ranks = scenario_ranks(summaries, &solvers);
   std::vector<Rank> out;
   const int n = static_cast<int>(ranks.size());
   for (const std::string& solver : solvers) {
@@ -444,6 +457,53 @@ std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::ui
   }
   std::stable_sort(out.begin(), out.end(), [](const Rank& a, const Rank& b) { return a.mean_rank < b.mean_rank; });
   return out;
+}
+
+Headline headline(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed) {
+  Headline h;
+  const std::vector<Rank> ranks = ranking(summaries, seed);
+  if (ranks.size() < 2) return h;
+  h.winner = ranks[0].solver;
+  h.runner_up = ranks[1].solver;
+  std::vector<std::string> solvers;
+  const auto per = scenario_ranks(summaries, &solvers);
+  // Per scenario where both ran: rank gap and fitness ratio.
+  std::vector<double> gap, ratio;
+  for (size_t i = 0; i < summaries.size(); ++i) {
+    if (!per[i].count(h.winner) || !per[i].count(h.runner_up)) continue;
+    gap.push_back(per[i].at(h.runner_up) - per[i].at(h.winner));
+    double w = NAN, r = NAN;
+    for (const SolverSummary& x : summaries[i].solvers) {
+      if (x.solver == h.winner) {
+        w = x.median_all;
+        h.best += x.is_best;
+        h.not_worse += x.not_worse;
+      }
+      if (x.solver == h.runner_up) r = x.median_all;
+    }
+    ratio.push_back(std::isinf(w) && std::isinf(r) ? 1.0 : r / w);
+    ++h.scenarios;
+  }
+  const int n = static_cast<int>(gap.size());
+  if (n == 0) return h;
+  auto mean_of = [](const std::vector<double>& v, const std::vector<int>& idx) {
+    double s = 0;
+    for (int i : idx) s += v[i];
+    return s / idx.size();
+  };
+  auto median_of = [](const std::vector<double>& v, const std::vector<int>& idx) {
+    std::vector<double> x;
+    for (int i : idx) x.push_back(v[i]);
+    return median(x);
+  };
+  std::vector<int> all(n);
+  std::iota(all.begin(), all.end(), 0);
+  h.rank_gap = mean_of(gap, all);
+  h.rank_gap_ci = bootstrap(n, [&](const std::vector<int>& idx) { return mean_of(gap, idx); }, 1000, seed);
+  h.fitness_ratio = median_of(ratio, all);
+  h.fitness_ratio_ci =
+      bootstrap(n, [&](const std::vector<int>& idx) { return median_of(ratio, idx); }, 1000, seed + 1);
+  return h;
 }
 
 std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>& runs,

@@ -232,6 +232,20 @@ struct Rank {
 };
 std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed = 1);
 
+// Who wins overall and by how much (the results' headline): the solver of
+// the lowest mean rank against the runner-up, with 95% bootstrap intervals
+// over resampled scenarios of the mean-rank gap (runner-up's - winner's) and
+// of the median over scenarios of the ratio of their median final fitness
+// (runner-up / winner; infeasible = +inf: both inf count 1); and on how many
+// scenarios the winner is the best solver, or not significantly worse.
+struct Headline {
+  std::string winner, runner_up;
+  double rank_gap = NAN, fitness_ratio = NAN;
+  Interval95 rank_gap_ci{NAN, NAN}, fitness_ratio_ci{NAN, NAN};
+  int scenarios = 0, best = 0, not_worse = 0;
+};
+Headline headline(const std::vector<ScenarioSummary>& summaries, std::uint64_t seed = 1);
+
 // aRT to the 1% target against the dimension, per solver (COCO's scaling
 // figure): runs of every scenario of a dimension pooled; on each axis.
 struct ScalingPoint {

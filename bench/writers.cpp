@@ -8,6 +8,7 @@
 
 #include "bench/bench.hpp"
 #include "bench/json.hpp"
+#include "bench/tables.hpp"
 #include "bench/writers.hpp"
 #include "problem/scenario.hpp"
 
@@ -40,37 +41,6 @@ void write_atomic(const fs::path& path, const std::string& text) {
 
 namespace {
 
-std::string fmt_count(double v) { return std::isinf(v) ? "inf" : fmt(v, 0); }
-
-// "best", "~ (p 0.31)": not significantly worse than the best, "p 0.002":
-// worse at 0.05 (Holm-adjusted two-sided rank-sum), "-": no runs.
-std::string vs_best(const SolverSummary& v) {
-  if (v.is_best) return "**best**";
-  if (std::isnan(v.p_vs_best)) return "-";
-  std::ostringstream p;
-  if (v.p_vs_best < 1e-4)
-    p << "< 0.0001";
-  else
-    p << std::setprecision(2) << v.p_vs_best;
-  return v.not_worse ? "~ (p " + p.str() + ")" : "p " + p.str();
-}
-
-// Indices of kShownEps in the ladder kTargetEps.
-std::vector<size_t> shown_targets() {
-  std::vector<size_t> out;
-  for (double e : kShownEps)
-    for (size_t k = 0; k < kTargetEps.size(); ++k)
-      if (kTargetEps[k] == e) out.push_back(k);
-  return out;
-}
-
-// Index of eps = 1% in the ladder.
-size_t one_percent() {
-  for (size_t k = 0; k < kTargetEps.size(); ++k)
-    if (kTargetEps[k] == 0.01) return k;
-  return kTargetEps.size();
-}
-
 std::string md_header(const Config& c) {
   std::ostringstream md;
   md << "# armplan bench\n\n"
@@ -92,48 +62,9 @@ std::string md_header(const Config& c) {
   return md.str();
 }
 
-// "value [lo, hi]" of an aRT; "inf" without a success; "-" without data.
-std::string art_cell(const SolverSummary& v, Axis axis, size_t k) {
-  const auto& a = v.aRT_on(axis);
-  const auto& ci = v.aRT_ci_on(axis);
-  if (k >= a.size()) return "-";
-  auto f = [&](double x) { return axis == Axis::cpu_seconds ? (std::isinf(x) ? "inf" : fmt(x, 3)) : fmt_count(x); };
-  std::string out = f(a[k]);
-  if (k < ci.size() && std::isfinite(a[k])) out += " [" + f(ci[k].lower) + ", " + f(ci[k].upper) + "]";
-  return out;
-}
-
 std::string md_scenario(const ScenarioSummary& s) {
-  std::ostringstream md;
-  md << "\n## " << s.scenario << "\n\nf_ref = " << fmt(s.f_ref, 4) << " (" << s.ref_from << ")\n\n"
-     << "| solver | feasible | best | median | mean | worst | std | median, all runs [95% CI] | vs best |";
-  for (double e : kShownEps) md << " succ " << e * 100 << "% |";
-  for (double e : kShownEps) md << " aRT " << e * 100 << "%, evals [95% CI] |";
-  md << " aRT 1%, fitness-eq. [95% CI] | aRT 1%, CPU s [95% CI] | median time (s) |\n"
-     << "|---|---|---|---|---|---|---|---|---|";
-  for (size_t k = 0; k < 2 * kShownEps.size() + 2; ++k) md << "---|";
-  md << "---|\n";
-  if (const auto paper = paper_table1(s.scenario)) {
-    const std::string f = fmt(paper->fitness, 2);
-    md << "| *paper, Table 1 (one GA run, f implied by its criteria)* | 1 run | " << f << " | "
-       << f << " | " << f << " | " << f << " | - | | |";
-    for (size_t k = 0; k < 2 * kShownEps.size() + 3; ++k) md << " |";
-    md << "\n";
-  }
-  for (const SolverSummary& v : s.solvers) {
-    md << "| " << v.solver << " | " << v.feasible << "/" << v.runs << " | " << fmt(v.best, 4)
-       << " | " << fmt(v.median, 4) << " | " << fmt(v.mean, 4) << " | " << fmt(v.worst, 4)
-       << " | " << fmt(v.stddev, 4) << " | " << fmt(v.median_all, 4) << " ["
-       << fmt(v.median_ci.lower, 4) << ", " << fmt(v.median_ci.upper, 4) << "] | "
-       << vs_best(v) << " |";
-    const std::vector<size_t> shown = shown_targets();
-    for (size_t k : shown) md << " " << v.successes[k] << "/" << v.runs << " |";
-    for (size_t k : shown) md << " " << art_cell(v, Axis::evaluations, k) << " |";
-    md << " " << art_cell(v, Axis::fitness_equivalent, one_percent()) << " | "
-       << art_cell(v, Axis::cpu_seconds, one_percent()) << " | " << fmt(v.median_time_s, 3)
-       << " |\n";
-  }
-  return md.str();
+  return "\n## " + s.scenario + "\n\nf_ref = " + fmt(s.f_ref, 4) + " (" + s.ref_from + ")\n\n" +
+         markdown(scenario_table(s));
 }
 
 std::string csv_scenario(const ScenarioSummary& s) {
@@ -252,19 +183,24 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   }
   // Across the scenarios: ranking, aggregated ECDFs, scaling.
   const std::vector<Rank> ranks = ranking(summaries);
-  md << "\n## Across the " << summaries.size() << " scenarios\n\n"
+  const Headline head = headline(summaries);
+  md << "\n## Across the " << summaries.size() << " scenarios\n\n" << headline_text(head) << "\n\n"
      << "Mean rank of the median final fitness over all runs (infeasible last; 1 = best), with a "
         "95% bootstrap interval over resampled scenarios. Aggregated runtime ECDFs per family "
-        "and overall, on the three cost axes: ecdf_aggregated.csv; aRT to 1% against the dimension: "
-        "scaling.csv.\n\n| solver | mean rank [95% CI] | scenarios |\n|---|---|---|\n";
+        "and overall, on the three cost axes: ecdf_aggregated.csv; aRT to 1% against the "
+        "dimension: scaling.csv.\n\n"
+     << markdown(ranking_table(ranks));
   nlohmann::ordered_json jr = nlohmann::ordered_json::array();
-  for (const Rank& r : ranks) {
-    md << "| " << r.solver << " | " << fmt(r.mean_rank, 2) << " [" << fmt(r.ci.lower, 2) << ", "
-       << fmt(r.ci.upper, 2) << "] | " << r.scenarios << " |\n";
+  for (const Rank& r : ranks)
     jr.push_back({{"solver", r.solver}, {"mean_rank", number_or_null(r.mean_rank)},
                   {"ci", {number_or_null(r.ci.lower), number_or_null(r.ci.upper)}},
                   {"scenarios", r.scenarios}});
-  }
+  js["headline"] = {{"winner", head.winner}, {"runner_up", head.runner_up},
+                    {"rank_gap", number_or_null(head.rank_gap)},
+                    {"rank_gap_ci", {number_or_null(head.rank_gap_ci.lower), number_or_null(head.rank_gap_ci.upper)}},
+                    {"fitness_ratio", number_or_null(head.fitness_ratio)},
+                    {"fitness_ratio_ci", {number_or_null(head.fitness_ratio_ci.lower), number_or_null(head.fitness_ratio_ci.upper)}},
+                    {"scenarios", head.scenarios}, {"best", head.best}, {"not_worse", head.not_worse}};
   js["ranking"] = jr;
   std::ostringstream agg, sc;
   agg << "group,axis,solver,budget,fraction\n";

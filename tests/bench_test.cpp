@@ -151,10 +151,15 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   c.out = dir.string();
   write_outputs(c, back);
   const std::string md = slurp(dir / "summary.md");
-  for (const char* s : {"| A |", "| B |", "| C |", "Table 1", "13.14"})
+  for (const char* s : {"| **A** |", "| B |", "| C |", "Table 1", "13.14"})
     EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
   // Sorted by median: A (10.025) before B (12).
-  EXPECT_LT(md.find("| A |"), md.find("| B |"));
+  EXPECT_LT(md.find("| **A** |"), md.find("| B |"));
+  // The headline: A ranks 1, B 2 on the one scenario; B's median over all
+  // runs is 12, A's 10.05 (10, 10.05, +inf): 12 / 10.05 = 1.1940.
+  EXPECT_NE(md.find("**A** has the best mean rank over the 1 scenarios; the runner-up, B, ranks "
+                    "1.00 places lower"), std::string::npos) << md;
+  EXPECT_NE(md.find("1.1940 times A's"), std::string::npos) << md;
   const std::string csv = slurp(dir / "summary.csv");
   EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
             std::string::npos)
@@ -581,6 +586,20 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_EQ(ranks[1].ci.lower, 1.0);
   EXPECT_EQ(ranks[1].ci.upper, 3.0);
   EXPECT_EQ(ranks[1].scenarios, 2);
+  // Headline: B wins, A is the runner-up. A's rank minus B's: s1 1 - 2 = -1,
+  // s2 3 - 1.5 = 1.5, mean 0.25; resampled pairs give -1, 0.25 or 1.5, each
+  // extreme with probability 1/4: the 95% interval is [-1, 1.5]. Fitness
+  // ratios A / B: 10/11 and 12/11, median 1.
+  const Headline h = headline(sums, 3);
+  EXPECT_EQ(h.winner, "B");
+  EXPECT_EQ(h.runner_up, "A");
+  EXPECT_EQ(h.scenarios, 2);
+  EXPECT_DOUBLE_EQ(h.rank_gap, 0.25);
+  EXPECT_DOUBLE_EQ(h.rank_gap_ci.lower, -1.0);
+  EXPECT_DOUBLE_EQ(h.rank_gap_ci.upper, 1.5);
+  EXPECT_DOUBLE_EQ(h.fitness_ratio, 1.0);
+  EXPECT_NEAR(h.fitness_ratio_ci.lower, 10.0 / 11, 1e-12);
+  EXPECT_NEAR(h.fitness_ratio_ci.upper, 12.0 / 11, 1e-12);
 
   // Runs: A on s1 reaches 10.0 at call 100 (all 16 targets), A on s2 is
   // infeasible; both of 9 genes; B on s1 reaches 10.2 at 400 of 1000.
