@@ -11,6 +11,7 @@
 
 #include "adapters/solvers.hpp"
 #include "app/plot.hpp"
+#include "app/html_report.hpp"
 #include "app/report.hpp"
 #include "bench/bench.hpp"
 #include "bench/ioh.hpp"
@@ -371,7 +372,7 @@ int cmd_bench_worker(const WorkerArgs& a) {
 
 // `armplan export BENCHDIR`: the bench's runs in the IOHprofiler format.
 int cmd_export(const std::string& dir, const std::string& out_arg) {
-  const bench::Config c = bench::read_config(dir);
+  const bench::Config c = bench::read_bench(dir);
   const std::string out = out_arg.empty() ? dir + "/ioh" : out_arg;
   const auto files = bench::write_ioh(c, bench::read_runs(dir + "/runs.jsonl"), out);
   std::cout << "wrote " << files.size() << " IOHprofiler files to " << out
@@ -508,6 +509,11 @@ int main(int argc, char** argv) {
   references->add_option("--work", rc.out, "bench folder of the runs (resumed when there)")->required();
   references->add_option("--out", rc.references, "the references file (merged when there)")->required();
 
+  std::string report_dir, report_out;
+  auto* reporter = app.add_subcommand("report", "one self-contained report.html of a bench folder");
+  reporter->add_option("bench", report_dir, "bench folder")->required();
+  reporter->add_option("--out", report_out, "the HTML file (default: BENCH/report.html)");
+
   std::string export_dir, export_out;
   auto* exporter = app.add_subcommand("export", "a bench folder in the IOHprofiler format (IOHanalyzer)");
   exporter->add_option("bench", export_dir, "bench folder")->required();
@@ -547,6 +553,12 @@ int main(int argc, char** argv) {
     if (*plot) return cmd_plot(pl);
     if (*suite_list) return cmd_suite_list(su);
     if (*exporter) return cmd_export(export_dir, export_out);
+    if (*reporter) {
+      const HtmlReportResult r = write_html_report(report_dir, report_out);
+      std::cout << "wrote " << r.path << " (" << r.tables << " tables, " << r.figures
+                << " figures)\n";
+      return 0;
+    }
     if (*suite_show) return cmd_suite_show(su);
   } catch (const InputError& e) {
     std::cerr << "armplan: error: " << e.what() << "\n";

@@ -270,7 +270,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     std::ostringstream g;
     g << arr.str() << "set title \"runtime ECDF, " << (e.group == "all" ? "all" : e.group)
       << " (" << instances
-      << " instances): (run, target) pairs, 16 targets f_{ref} (1 + 10^{-3..0}) per instance\" noenhanced\n"
+      << " instances): (run, target) pairs, 16 targets f_ref (1 + 10^-3 ... 1) per instance\" noenhanced\n"
       << "set logscale x\nset format x '10^{%T}'\nset xlabel '" << axis_label(e.axis) << "'\n"
       << "set ylabel 'fraction of (run, target) pairs reached'\nset yrange [0:1]\nset grid\n"
       << "set key outside right noenhanced\n"
@@ -307,6 +307,10 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
        {std::tuple<std::string, int, std::string>{"scaling_fitness_equivalent", 2,
                                                   "aRT to 1%, fitness-equivalent evaluations"},
         {"scaling_cpu_seconds", 3, "aRT to 1%, CPU seconds"}}) {
+    bool any = false;  // a finite aRT to draw
+    for (const auto& p : sc)
+      any = any || std::isfinite(p.aRT_on(col == 2 ? bench::Axis::fitness_equivalent : bench::Axis::cpu_seconds));
+    if (!any) continue;
     std::ostringstream g;
     g << arr.str() << "set title 'scaling: aRT to f_{ref} (1 + 1%) against the number of genes, "
       << "runs of each dimension pooled (missing: no success)'\n"
@@ -332,7 +336,7 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
       throw InputError("'" + bench_dir + "' is not a bench folder: " + f + " is missing");
   // What the bench logged, read by the bench's own reader and aggregated by
   // its own functions: the figures show the numbers of its tables.
-  const bench::Config config = bench::read_config(bench_dir);
+  const bench::Config config = bench::read_bench(bench_dir);
   const std::vector<bench::RunRecord> runs =
       bench::select(config, bench::read_runs((in / "runs.jsonl").string()));
   std::error_code ec;
@@ -347,6 +351,10 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
     const std::string& scen = config.scenarios[si];
     const std::vector<bench::RunRecord> sr = bench::of(runs, scen);
     if (sr.empty() || !options.per_scenario) continue;
+    if (!options.only_scenarios.empty() &&
+        std::find(options.only_scenarios.begin(), options.only_scenarios.end(), scen) ==
+            options.only_scenarios.end())
+      continue;
     const bench::ScenarioSummary& summary = summaries[si];
     const bench::Curves curves = bench::curves(sr, config.solvers, summary.f_ref);
     std::vector<std::string> names;
@@ -371,13 +379,18 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
       ed << "\n\n";
     }
     arr << "]\ndash(k) = 1 + int((k - 1) / 8)\n";
-    if (!std::isfinite(lowest)) lowest = 1;
+    // Without a finite best-so-far (no run ever feasible) there is no curve.
+    const bool has_convergence = std::isfinite(lowest);
+    if (!has_convergence) lowest = 1;
+    bool has_criteria = paper_table1(scen).has_value();
     bd << "# solver t_T f_q f_c (medians over the feasible runs)\n";
     if (const auto paper = paper_table1(scen))
       bd << quote("paper Table 1") << " " << paper->t_T << " " << paper->f_q << " " << paper->f_c
          << "\n";
-    for (const bench::CriteriaMedians& m : bench::criteria_medians(sr, config.solvers))
+    for (const bench::CriteriaMedians& m : bench::criteria_medians(sr, config.solvers)) {
+      has_criteria = true;
       bd << quote(m.solver) << " " << num(m.t_T) << " " << num(m.f_q) << " " << num(m.f_c) << "\n";
+    }
     write(dir / ("convergence_" + tag + ".dat"), cd.str());
     write(dir / ("ecdf_" + tag + ".dat"), ed.str());
     write(dir / ("criteria_" + tag + ".dat"), bd.str());
@@ -407,7 +420,9 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
        << "plot 'criteria_" << tag << ".dat' using 2:xtic(1) title 't_T (s)', '' using 3 title 'f_q (rad)', "
           "'' using 4 title 'f_c (m)'\n";
     write(dir / ("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str(), options.png));
-    for (const char* k : {"convergence_", "ecdf_", "criteria_"}) rep.add(k + tag, options.png);
+    if (has_convergence) rep.add("convergence_" + tag, options.png);
+    rep.add("ecdf_" + tag, options.png);
+    if (has_criteria) rep.add("criteria_" + tag, options.png);
   }
   plot_across(config, runs, summaries, dir, options.png, rep);
   if (have_gnuplot()) {

@@ -29,6 +29,8 @@ struct PlotReport {
 struct BenchPlotOptions {
   bool png = true;           // PNG beside each SVG
   bool per_scenario = true;  // each scenario's convergence, ECDF and criteria figures
+  // When not empty: those figures for these scenarios only.
+  std::vector<std::string> only_scenarios;
 };
 
 // The paper's figures for one solution (figs. 4-11): Cartesian path with

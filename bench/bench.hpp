@@ -102,6 +102,11 @@ struct Config {
 nlohmann::ordered_json config_json(const Config& c);
 // The configuration of a bench folder (config.json); throws InputError.
 Config read_config(const std::string& dir);
+// The same with what its tables were made with, so that post-processing
+// (plot, report, export) shows the bench's numbers: the cost weights
+// (DIR/cost_weights.json) and the references it used (DIR/references.json,
+// re-checked on load).
+Config read_bench(const std::string& dir);
 
 // The solvers of `--suite default`.
 std::vector<std::string> default_suite();

@@ -157,6 +157,7 @@ Config read_config(const std::string& dir) {
     c.scenarios = j.at("scenarios").get<std::vector<std::string>>();
     c.solvers = j.at("solvers").get<std::vector<std::string>>();
     c.seeds = j.at("seeds").get<int>();
+    c.out = dir;
     return c;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a bench configuration (" + e.what() + ")");

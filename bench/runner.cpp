@@ -417,6 +417,28 @@ std::map<std::string, CostWeights> cost_weights(const Config& c, const Prepared&
 
 }  // namespace
 
+Config read_bench(const std::string& dir) {
+  Config c = read_config(dir);
+  const fs::path weights = fs::path(dir) / "cost_weights.json";
+  if (fs::exists(weights)) {
+    std::ifstream in(weights);
+    try {
+      const nlohmann::json j = nlohmann::json::parse(in);
+      for (const std::string& s : c.scenarios)
+        if (j.contains(s))
+          c.weights[s] = {j[s].at("smooth_value").get<double>(), j[s].at("smooth_derivatives").get<double>()};
+    } catch (const std::exception& e) {
+      throw InputError(weights.string() + ": not valid cost weights (" + e.what() + ")");
+    }
+  }
+  const fs::path refs = fs::path(dir) / "references.json";
+  if (fs::exists(refs)) {
+    c.references = refs.string();
+    for (const auto& [id, r] : load_references(refs.string())) c.reference_values[id] = r.fitness;
+  }
+  return c;
+}
+
 RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,
                       std::uint64_t seed) {
   const Scenario s = resolve_scenario(scenario);
@@ -489,6 +511,13 @@ int run(const Config& config, std::ostream& progress) {
     for (const auto& [id, r] : refs) c.reference_values[id] = r.fitness;
     progress << "references: " << changed << " of " << c.scenarios.size()
              << " instances improved or added in " << c.references << "\n";
+  }
+  if (!c.references.empty()) {
+    // The references this bench's tables use, kept with its runs.
+    References used;
+    for (const std::string& s : c.scenarios)
+      if (refs.count(s)) used[s] = refs.at(s);
+    save_references((fs::path(c.out) / "references.json").string(), used);
   }
   write_outputs(c, done);
   if (lost > 0)
