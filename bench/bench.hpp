@@ -11,8 +11,9 @@
 // scored uncounted, outside the run's time.
 //
 // Solvers that declare ThreadSafety::none (Ipopt and the chains that use it)
-// run one at a time: a worker takes the next job it may start, so the others
-// go on with thread-safe jobs meanwhile.
+// run in worker processes when runs go in parallel (Config::worker), else
+// one at a time: a worker takes the next job it may start, so the others go
+// on with thread-safe jobs meanwhile.
 //
 // The parts: records (runs.jsonl and config.json, read and written by the
 // same code: bench/records.cpp), aggregates (pure functions from runs to
@@ -88,7 +89,7 @@ struct Config {
   bool update_references = false;
   std::map<std::string, double> reference_values;  // filled by run() from the file
   std::map<std::string, CostWeights> weights;       // filled by run(): per scenario
-  // Worker processes (bench/worker.hpp): `worker` is the armplan executable
+  // Worker processes (bench/runner.cpp): `worker` is the armplan executable
   // (its hidden `bench-worker` command runs one job); when set and more than
   // one job runs at a time, the runs of solvers that are not thread-safe run
   // in worker processes, in parallel; with `isolate`, every run does. A
