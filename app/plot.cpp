@@ -1,6 +1,13 @@
 #include "app/plot.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +21,8 @@
 #include "bench/bench.hpp"
 #include "bench/writers.hpp"
 #include "problem/scenario.hpp"
+
+extern char** environ;
 
 namespace armplan {
 namespace fs = std::filesystem;
@@ -50,22 +59,53 @@ std::string terminals(const std::string& stem, int w, int h, const std::string& 
   return os.str();
 }
 
-// Runs the scripts in one gnuplot process (each starts with reset).
+// gnuplot's path on PATH, or empty.
+std::string find_gnuplot() {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= dirs.size()) {
+    const size_t end = std::min(dirs.find(':', start), dirs.size());
+    const fs::path dir = dirs.substr(start, end - start);
+    const fs::path candidate = (dir.empty() ? fs::path(".") : dir) / "gnuplot";
+    if (access(candidate.c_str(), X_OK) == 0) return candidate.string();
+    start = end + 1;
+  }
+  return "";
+}
+
+// Runs the scripts in one gnuplot process (each starts with reset), started
+// without a shell: its argument vector is the script names, its working
+// folder the figures' folder, its stderr a file read back for the error.
 void run_gnuplot(const fs::path& rel, const std::vector<std::string>& scripts) {
   const fs::path dir = fs::absolute(rel);
   const fs::path err = dir / ".gnuplot-stderr.txt";
-  std::ostringstream os;  // (not string +: GCC 12 warns falsely on it, -Wrestrict)
-  os << "cd " << quote(dir.string()) << " && gnuplot";
-  for (const std::string& script : scripts) os << ' ' << quote(script);
-  os << " 2> " << quote(err.string());
-  const std::string cmd = os.str();
-  const int rc = std::system(cmd.c_str());
+  const std::string exe = find_gnuplot();
+  if (exe.empty()) throw std::runtime_error("gnuplot is not on the PATH");
+  std::vector<std::string> args = {"gnuplot"};
+  args.insert(args.end(), scripts.begin(), scripts.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addchdir_np(&fa, dir.c_str());
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start gnuplot: " + std::string(std::strerror(rc)));
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
   std::ifstream in(err);
   std::stringstream ss;
   ss << in.rdbuf();
   std::error_code ec;
   fs::remove(err, ec);
-  if (rc != 0) throw std::runtime_error("gnuplot failed in " + dir.string() + ": " + ss.str());
+  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
+    throw std::runtime_error("gnuplot failed in " + dir.string() + ": " + ss.str());
 }
 
 std::string num(double v) {
@@ -77,7 +117,7 @@ std::string num(double v) {
 
 }  // namespace
 
-bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+bool have_gnuplot() { return !find_gnuplot().empty(); }
 
 PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<double>& x,
                          const std::string& title, const std::string& dir_name,

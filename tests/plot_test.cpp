@@ -159,3 +159,16 @@ TEST(Plot, BenchFigures) {
   EXPECT_NE(crit.find("\"paper Table 1\" 7.23 5.78 3.42"), std::string::npos) << crit;
   EXPECT_THROW(plot_bench(fresh("empty").string(), dir.string()), InputError);
 }
+
+// gnuplot is started without a shell: a folder name with shell syntax in it
+// is only a name (the figures land in it; nothing runs).
+TEST(Plot, NoShellInTheFolderName) {
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  const fs::path base = fresh("noshell");
+  const fs::path dir = base / "x$(touch PWNED)`touch PWNED2`;touch PWNED3;y";
+  const PlotReport rep = plot_solution(p, kX, "test", dir.string());
+  EXPECT_TRUE(rep.gnuplot);
+  EXPECT_TRUE(fs::exists(dir / "path.svg"));
+  for (const fs::path& where : {base, dir, fs::current_path()})
+    for (const char* f : {"PWNED", "PWNED2", "PWNED3"}) EXPECT_FALSE(fs::exists(where / f)) << where / f;
+}
