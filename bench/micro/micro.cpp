@@ -31,24 +31,32 @@ BENCHMARK(BM_PaperFitness);
 
 // The same call observed by an evaluation log (as in every solver run): the
 // log's cost per call is the difference. A fresh log every 16,200 calls, the
-// size of the paper's run, so that it does not grow without bound.
+// size of the paper's run, so that it does not grow without bound. Argument
+// 1: the log's clocks started (each call stamped, a CPU knot every 2 ms), as
+// Optimizer::minimize does; 0: without them.
 void BM_PaperFitnessLogged(benchmark::State& st) {
   const auto& p = problem();
-  auto log = std::make_unique<EvaluationLog>(16200);
-  auto scope = std::make_unique<LogScope>(p, *log);
+  const bool timed = st.range(0) != 0;
+  auto fresh = [&](std::unique_ptr<EvaluationLog>& log, std::unique_ptr<LogScope>& scope) {
+    scope.reset();
+    log = std::make_unique<EvaluationLog>(16200);
+    scope = std::make_unique<LogScope>(p, *log);
+    if (timed) log->start(CLOCK_THREAD_CPUTIME_ID);
+  };
+  std::unique_ptr<EvaluationLog> log;
+  std::unique_ptr<LogScope> scope;
+  fresh(log, scope);
   long calls = 0;
   for (auto _ : st) {
     benchmark::DoNotOptimize(p.fitness(kX.data()));
     if (++calls % 16200 == 0) {
       st.PauseTiming();
-      scope.reset();
-      log = std::make_unique<EvaluationLog>(16200);
-      scope = std::make_unique<LogScope>(p, *log);
+      fresh(log, scope);
       st.ResumeTiming();
     }
   }
 }
-BENCHMARK(BM_PaperFitnessLogged);
+BENCHMARK(BM_PaperFitnessLogged)->Arg(0)->Arg(1);
 
 void BM_SmoothValues(benchmark::State& st) {
   const auto& p = problem();
