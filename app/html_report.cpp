@@ -254,6 +254,10 @@ HtmlReportResult write_html_report(const std::string& bench_dir, const std::stri
        "over all runs (infeasible runs last; 1 = best) over the scenarios, with a 95% bootstrap "
        "interval over resampled scenarios.</p>\n"
     << table(bench::ranking_table(ranks), "ranking");
+  const bench::Table families = bench::family_table(summaries);
+  if (!families.rows.empty())
+    h << "<p class=\"note\">By family: mean rank within the family's scenarios.</p>\n"
+      << table(families, "families");
 
   h << "<h2 id=\"ecdf\">Runtime ECDFs, aggregated</h2>\n<p class=\"note\">Fraction of (run, "
        "target) pairs reached, 16 targets f_ref (1 + 10^k), k = -3 ... 0 in steps of 0.2, per "

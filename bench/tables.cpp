@@ -1,5 +1,6 @@
 #include "bench/tables.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -105,6 +106,30 @@ Table ranking_table(const std::vector<Rank>& ranks) {
                       fmt(r.mean_rank, 2) + " [" + fmt(r.ci.lower, 2) + ", " + fmt(r.ci.upper, 2) + "]",
                       std::to_string(r.scenarios)});
     t.marks.push_back(k == 0 ? "best" : "");
+  }
+  return t;
+}
+
+Table family_table(const std::vector<ScenarioSummary>& summaries) {
+  Table t;
+  t.header = {"family", "scenarios", "1st: mean rank [95% CI]", "2nd", "3rd"};
+  std::vector<std::string> families;
+  for (const ScenarioSummary& s : summaries)
+    if (std::find(families.begin(), families.end(), family_of(s.scenario)) == families.end())
+      families.push_back(family_of(s.scenario));
+  for (const std::string& f : families) {
+    std::vector<ScenarioSummary> in;
+    for (const ScenarioSummary& s : summaries)
+      if (family_of(s.scenario) == f) in.push_back(s);
+    if (in.size() < 2) continue;
+    const std::vector<Rank> r = ranking(in);
+    std::vector<std::string> row = {f, std::to_string(in.size())};
+    for (size_t k = 0; k < 3; ++k)
+      row.push_back(k < r.size() ? r[k].solver + ": " + fmt(r[k].mean_rank, 2) + " [" +
+                                       fmt(r[k].ci.lower, 2) + ", " + fmt(r[k].ci.upper, 2) + "]"
+                                 : "-");
+    t.rows.push_back(std::move(row));
+    t.marks.push_back("");
   }
   return t;
 }

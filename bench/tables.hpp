@@ -24,6 +24,9 @@ struct Table {
 Table scenario_table(const ScenarioSummary& s);
 // Mean rank over the scenarios with its interval.
 Table ranking_table(const std::vector<Rank>& ranks);
+// Per family (of at least two scenarios): the three solvers of the best mean
+// rank within it, each with its mean rank and interval.
+Table family_table(const std::vector<ScenarioSummary>& summaries);
 // The headline as one sentence (Markdown emphasis on the winner).
 std::string headline_text(const Headline& h);
 

@@ -190,6 +190,9 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
         "and overall, on the three cost axes: ecdf_aggregated.csv; aRT to 1% against the "
         "dimension: scaling.csv.\n\n"
      << markdown(ranking_table(ranks));
+  const Table families = family_table(summaries);
+  if (!families.rows.empty())
+    md << "\nBy family (mean rank within the family's scenarios):\n\n" << markdown(families);
   nlohmann::ordered_json jr = nlohmann::ordered_json::array();
   for (const Rank& r : ranks)
     jr.push_back({{"solver", r.solver}, {"mean_rank", number_or_null(r.mean_rank)},

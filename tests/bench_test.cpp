@@ -24,6 +24,7 @@
 #include "bench/bench.hpp"
 #include "bench/ioh.hpp"
 #include "bench/references.hpp"
+#include "bench/tables.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 #include "problem/scenario.hpp"
@@ -590,6 +591,14 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   // s2 3 - 1.5 = 1.5, mean 0.25; resampled pairs give -1, 0.25 or 1.5, each
   // extreme with probability 1/4: the 95% interval is [-1, 1.5]. Fitness
   // ratios A / B: 10/11 and 12/11, median 1.
+  // By family: both scenarios are of "obstacles": the same three ranks.
+  const Table ft = family_table(sums);
+  ASSERT_EQ(ft.rows.size(), 1u);
+  EXPECT_EQ(ft.rows[0][0], "obstacles");
+  EXPECT_EQ(ft.rows[0][1], "2");
+  EXPECT_EQ(ft.rows[0][2].substr(0, 7), "B: 1.75");
+  EXPECT_EQ(ft.rows[0][3].substr(0, 7), "A: 2.00");
+  EXPECT_EQ(ft.rows[0][4].substr(0, 7), "C: 2.25");
   const Headline h = headline(sums, 3);
   EXPECT_EQ(h.winner, "B");
   EXPECT_EQ(h.runner_up, "A");
