@@ -235,6 +235,30 @@ void mark_significance(ScenarioSummary& out, const std::vector<RunRecord>& sr) {
   }
 }
 
+// Every pair of solvers with runs, in the configuration's order, with Holm's
+// correction over all the pairs.
+std::vector<PairTest> pairwise(const std::vector<std::string>& solvers,
+                               const std::vector<RunRecord>& sr) {
+  std::vector<std::pair<std::string, std::vector<double>>> v;
+  for (const std::string& s : solvers) {
+    std::vector<double> f;
+    for (const RunRecord& r : sr)
+      if (r.solver == s) f.push_back(ranked_fitness(r));
+    if (!f.empty()) v.emplace_back(s, std::move(f));
+  }
+  std::vector<PairTest> out;
+  std::vector<double> p;
+  for (size_t i = 0; i < v.size(); ++i)
+    for (size_t j = i + 1; j < v.size(); ++j) {
+      const RankSum t = rank_sum(v[i].second, v[j].second);
+      out.push_back({v[i].first, v[j].first, t.u, t.p, NAN});
+      p.push_back(t.p);
+    }
+  const std::vector<double> adj = holm(p);
+  for (size_t k = 0; k < out.size(); ++k) out[k].p_holm = adj[k];
+  return out;
+}
+
 }  // namespace
 
 ScenarioSummary summarize_scenario(const Config& c, const std::string& scenario,
@@ -265,6 +289,7 @@ ScenarioSummary summarize_scenario(const Config& c, const std::string& scenario,
     out.solvers.push_back(s);
   }
   mark_significance(out, sr);
+  out.pairs = pairwise(c.solvers, sr);
   std::stable_sort(out.solvers.begin(), out.solvers.end(),
                    [](const SolverSummary& a, const SolverSummary& b) {
                      const double ma = std::isnan(a.median) ? kInf : a.median;

@@ -179,11 +179,19 @@ std::vector<RunRecord> select(const Config& c, const std::vector<RunRecord>& all
 std::vector<RunRecord> of(const std::vector<RunRecord>& runs, const std::string& scenario,
                           const std::string& solver = "");
 
+// A pairwise comparison within a scenario: two-sided rank-sum of the final
+// fitness (infeasible last), raw and Holm-adjusted over all pairs.
+struct PairTest {
+  std::string a, b;
+  double u = 0, p = NAN, p_holm = NAN;
+};
+
 struct ScenarioSummary {
   std::string scenario;
   double f_ref = 0;
   std::string ref_from;                // "the best feasible run", "--ref" or "references"
   std::vector<SolverSummary> solvers;  // by median, infeasible-only last; marks set
+  std::vector<PairTest> pairs;         // every pair of solvers with runs (summary.json)
 };
 ScenarioSummary summarize_scenario(const Config& c, const std::string& scenario,
                                    const std::vector<RunRecord>& runs);

@@ -119,6 +119,10 @@ nlohmann::ordered_json json_scenario(const ScenarioSummary& s) {
                             {"is_best", v.is_best}, {"not_worse", v.not_worse},
                             {"p_vs_best", number_or_null(v.p_vs_best)}});
   }
+  j["pairwise"] = nlohmann::ordered_json::array();  // rank-sum, Holm over all pairs
+  for (const PairTest& t : s.pairs)
+    j["pairwise"].push_back({{"a", t.a}, {"b", t.b}, {"u", t.u}, {"p", number_or_null(t.p)},
+                             {"p_holm", number_or_null(t.p_holm)}});
   return j;
 }
 

@@ -704,3 +704,29 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   const std::string md = armplan::testing_util::slurp(fs::path(c.out) / "summary.md");
   EXPECT_NE(md.find("| random | 1/3 |"), std::string::npos) << md;
 }
+
+// All pairs within a scenario, by hand: A = {1, 2, 3}, B = {4, 5, 6},
+// C = {7, 8, 9} (three seeds each): every pair is fully separated, U = 9
+// (each of a's 3 runs below each of b's 3), exact two-sided p = 2 / C(6, 3)
+// = 0.1; Holm over the
+// three pairs: 3 x 0.1, then max(2 x 0.1, 0.3), then max(0.1, 0.3): 0.3 each.
+TEST(BenchAggregates, PairwiseRankSumWithHolm) {
+  std::vector<RunRecord> runs;
+  for (const auto& [solver, base] : std::vector<std::pair<std::string, double>>{{"A", 0}, {"B", 3}, {"C", 6}})
+    for (int k = 1; k <= 3; ++k) runs.push_back(rec(solver, k, 10 + base + k, true, 1000, 1, {{100, 10 + base + k}}));
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"A", "B", "C"};
+  c.seeds = 3;
+  c.budget = 1000;
+  const ScenarioSummary s = summarize_scenario(c, "paper-free", runs);
+  ASSERT_EQ(s.pairs.size(), 3u);
+  const std::vector<std::pair<std::string, std::string>> order = {{"A", "B"}, {"A", "C"}, {"B", "C"}};
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(s.pairs[k].a, order[k].first);
+    EXPECT_EQ(s.pairs[k].b, order[k].second);
+    EXPECT_DOUBLE_EQ(s.pairs[k].u, 9.0);  // every a below every b: 3 x 3 pairs
+    EXPECT_NEAR(s.pairs[k].p, 0.1, 1e-12);
+    EXPECT_NEAR(s.pairs[k].p_holm, 0.3, 1e-12);
+  }
+}
