@@ -87,6 +87,12 @@ RunRecord execute(const std::string& scenario_name, const Scenario& scenario,
   return rec;
 }
 
+// A signal's description (sigdescr_np: thread-safe, unlike strsignal).
+std::string describe_signal(int sig) {
+  const char* d = sigdescr_np(sig);
+  return d ? d : "unknown signal";
+}
+
 // A record for a run lost with its worker process.
 RunRecord lost_run(const std::string& scenario, const std::string& solver, std::uint64_t seed,
                    const Config& c, const std::string& status, double wall) {
@@ -166,13 +172,17 @@ RunRecord execute_in_worker(const Config& c, const std::string& scenario,
   if (WIFSIGNALED(st))
     return lost_run(scenario, solver, seed, c,
                     "crashed: signal " + std::to_string(WTERMSIG(st)) + " (" +
-                        strsignal(WTERMSIG(st)) + ")", wall);
+                        describe_signal(WTERMSIG(st)) + ")", wall);
   if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
     throw std::runtime_error("bench: the worker of " + scenario + " / " + solver + " / seed " +
                              std::to_string(seed) + " failed (exit status " +
                              std::to_string(WIFEXITED(st) ? WEXITSTATUS(st) : -1) + ")");
   try {
-    return run_from_json(nlohmann::json::parse(output));
+    // The record is the worker's last line (a library that prints to stdout
+    // cannot break it).
+    while (!output.empty() && (output.back() == '\n' || output.back() == '\r')) output.pop_back();
+    const size_t nl = output.rfind('\n');
+    return run_from_json(nlohmann::json::parse(nl == std::string::npos ? output : output.substr(nl + 1)));
   } catch (const std::exception& e) {
     throw std::runtime_error("bench: the worker of " + scenario + " / " + solver + " / seed " +
                              std::to_string(seed) + " wrote no valid record: " + e.what());

@@ -653,7 +653,8 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
 // same run gives in this process (timing aside); a worker killed by a signal
 // or past the timeout loses its run only, recorded with its status, and
 // run() reports how many were lost. The worker here is a script that
-// crashes on seed 2, sleeps on seed 3 and otherwise is armplan itself.
+// crashes on seed 2, sleeps on seed 3 and otherwise is armplan itself
+// (after a line of its own on stdout: the record is the worker's last line).
 TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   const fs::path dir = fresh("workers");
   fs::create_directories(dir);
@@ -664,6 +665,7 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
          "  prev=$a\ndone\n"
          "if [ \"$seed\" = 2 ]; then kill -SEGV $$; fi\n"
          "if [ \"$seed\" = 3 ]; then exec sleep 30; fi\n"
+         "echo 'a line a library printed to stdout'\n"
          "exec " << ARMPLAN_EXE << " \"$@\"\n";
   }
   fs::permissions(script, fs::perms::owner_all);
