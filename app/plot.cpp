@@ -39,9 +39,29 @@ void write(const fs::path& p, const std::string& text) {
                            p.filename().string());
 }
 
-std::string quote(const std::string& s) {
+// A text as a gnuplot string literal: single-quoted, where gnuplot does no
+// backquote (command) substitution, no macro expansion and no backslash
+// processing; a quote is doubled; control characters (a newline would end
+// the command, and a line starting with ! runs a shell) become spaces.
+std::string gp_str(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '\'') q += "''";
+    else if (u < 0x20 || u == 0x7f) q += ' ';
+    else q += c;
+  }
+  return q + "'";
+}
+
+// A label in a data file's first column: double-quoted, with no double quote
+// or control character inside (data files are read, never executed).
+std::string data_label(const std::string& s) {
   std::string q = "\"";
-  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    q += c == '"' ? '\'' : (u < 0x20 || u == 0x7f) ? ' ' : c;
+  }
   return q + "\"";
 }
 
@@ -203,7 +223,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
 
   PlotReport rep;
   std::ostringstream gp;
-  const std::string esc_title = quote(title);
+  const std::string esc_title = gp_str(title) + " noenhanced";
   // Cartesian path (figs. 4 and 8).
   gp << "set title " << esc_title << "\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n"
      << "set xrange [" << lo_x - pad << ":" << hi_x + pad << "]\nset yrange [" << lo_y - pad << ":"
@@ -296,7 +316,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     arr << "array S[" << e.fractions.size() << "] = [";
     for (size_t k = 0; k < e.fractions.size(); ++k) {
       const auto& [solver, fr] = e.fractions[k];
-      arr << (k ? ", " : "") << quote(solver);
+      arr << (k ? ", " : "") << gp_str(solver);
       d << "# " << solver << ": budget fraction\n";
       for (size_t g = 0; g < e.grid.size(); ++g) d << num(e.grid[g]) << " " << num(fr[g]) << "\n";
       d << "\n\n";
@@ -308,9 +328,10 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     if (e.group != "all" && instances < 2) continue;  // one instance: its own ECDF figure
     write(dir / (stem + ".dat"), d.str());
     std::ostringstream g;
-    g << arr.str() << "set title \"runtime ECDF, " << (e.group == "all" ? "all" : e.group)
-      << " (" << instances
-      << " instances): (run, target) pairs, 16 targets f_ref (1 + 10^-3 ... 1) per instance\" noenhanced\n"
+    g << arr.str() << "set title "
+      << gp_str("runtime ECDF, " + e.group + " (" + std::to_string(instances) +
+                " instances): (run, target) pairs, 16 targets f_ref (1 + 10^-3 ... 1) per instance")
+      << " noenhanced\n"
       << "set logscale x\nset format x '10^{%T}'\nset xlabel '" << axis_label(e.axis) << "'\n"
       << "set ylabel 'fraction of (run, target) pairs reached'\nset yrange [0:1]\nset grid\n"
       << "set key outside right noenhanced\n"
@@ -333,7 +354,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
   std::ostringstream d, arr;
   arr << "array S[" << solvers.size() << "] = [";
   for (size_t k = 0; k < solvers.size(); ++k) {
-    arr << (k ? ", " : "") << quote(solvers[k]);
+    arr << (k ? ", " : "") << gp_str(solvers[k]);
     d << "# " << solvers[k] << ": dimension aRT_1pct_fitness_equivalent aRT_1pct_cpu_seconds\n";
     for (const auto& p : sc)
       if (p.solver == solvers[k])
@@ -405,7 +426,7 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
     double lowest = INFINITY;
     for (size_t k = 0; k < curves.series.size(); ++k) {
       const auto& series = curves.series[k];
-      arr << (k ? ", " : "") << quote(series.solver);
+      arr << (k ? ", " : "") << gp_str(series.solver);
       cd << "# " << series.solver << ": evaluations q25 median q75\n";
       ed << "# " << series.solver << ": evaluations fraction\n";
       for (size_t g = 0; g < curves.grid.size(); ++g) {
@@ -425,19 +446,20 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
     bool has_criteria = paper_table1(scen).has_value();
     bd << "# solver t_T f_q f_c (medians over the feasible runs)\n";
     if (const auto paper = paper_table1(scen))
-      bd << quote("paper Table 1") << " " << paper->t_T << " " << paper->f_q << " " << paper->f_c
+      bd << data_label("paper Table 1") << " " << paper->t_T << " " << paper->f_q << " " << paper->f_c
          << "\n";
     for (const bench::CriteriaMedians& m : bench::criteria_medians(sr, config.solvers)) {
       has_criteria = true;
-      bd << quote(m.solver) << " " << num(m.t_T) << " " << num(m.f_q) << " " << num(m.f_c) << "\n";
+      bd << data_label(m.solver) << " " << num(m.t_T) << " " << num(m.f_q) << " " << num(m.f_c) << "\n";
     }
     write(dir / ("convergence_" + tag + ".dat"), cd.str());
     write(dir / ("ecdf_" + tag + ".dat"), ed.str());
     write(dir / ("criteria_" + tag + ".dat"), bd.str());
     const std::string N = std::to_string(names.size());
     std::ostringstream g1;
-    g1 << arr.str() << "set title 'convergence on " << scen
-       << ": best-so-far paper fitness, median and quartiles over seeds'\n"
+    g1 << arr.str() << "set title "
+       << gp_str("convergence on " + scen + ": best-so-far paper fitness, median and quartiles over seeds")
+       << " noenhanced\n"
        << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'paper fitness'\nset grid\n"
        << "set key outside right noenhanced\nset yrange [" << num(0.97 * lowest) << ":" << num(2.5 * lowest) << "]\n"
        << "plot for [k=1:" << N << "] 'convergence_" << tag << ".dat' index (k-1) using 1:2:4 with "
@@ -446,14 +468,16 @@ PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
        << ".dat' index (k-1) using 1:3 with lines lw 2 lc k dt dash(k) title S[k]\n";
     write(dir / ("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str(), options.png));
     std::ostringstream g2;
-    g2 << arr.str() << "set title 'runtime ECDF on " << scen
-       << ": 16 targets f_{ref} (1 + 10^{-3..0})'\n"
+    g2 << arr.str() << "set title "
+       << gp_str("runtime ECDF on " + scen + ": 16 targets f_ref (1 + 10^-3 ... 1)") << " noenhanced\n"
        << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'fraction of (run, target) pairs reached'\n"
        << "set yrange [0:1]\nset grid\nset key outside right noenhanced\n"
        << "plot for [k=1:" << N << "] 'ecdf_" << tag << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
     write(dir / ("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str(), options.png));
     std::ostringstream g3;
-    g3 << "set title \"criteria on " << scen << " (medians over feasible runs), cf. the paper's fig. 12\"\n"
+    g3 << "set title "
+       << gp_str("criteria on " + scen + " (medians over feasible runs), cf. the paper's fig. 12")
+       << " noenhanced\n"
        << "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.85 border -1\n"
        << "set boxwidth 0.9\nset xtics rotate by -40 left noenhanced\nset grid ytics\nset key top right\n"
        << "set ylabel 'value'\nset yrange [0:*]\nset bmargin 10\nset rmargin 8\n"

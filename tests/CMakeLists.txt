@@ -26,6 +26,7 @@ target_compile_definitions(bench_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOUR
   ARMPLAN_EXE="$<TARGET_FILE:armplan>")
 add_dependencies(bench_test armplan)
 armplan_test(plot_test armplan::app armplan::bench armplan::problem)
+target_compile_definitions(plot_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(suite_test armplan::problem armplan::problem_io)
 target_compile_definitions(suite_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(stats_test armplan::bench)

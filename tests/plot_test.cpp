@@ -172,3 +172,41 @@ TEST(Plot, NoShellInTheFolderName) {
   for (const fs::path& where : {base, dir, fs::current_path()})
     for (const char* f : {"PWNED", "PWNED2", "PWNED3"}) EXPECT_FALSE(fs::exists(where / f)) << where / f;
 }
+
+// Text that reaches a gnuplot script is a string literal, never code: a
+// solution title and a scenario file name with quotes, backquotes, $(...),
+// a newline followed by ! (gnuplot's shell escape) and @ (its macros) draw as
+// text, and nothing runs.
+TEST(Plot, HostileNamesAreText) {
+  const fs::path base = fresh("hostile");
+  fs::create_directories(base);
+  const std::string evil = "a'b\"c`touch PWNED4`$(touch PWNED5)\n!touch PWNED6\n@x";
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  const PlotReport rep = plot_solution(p, kX, evil, (base / "solution").string());
+  EXPECT_TRUE(rep.gnuplot);
+  const std::string svg = slurp(base / "solution" / "path.svg");
+  EXPECT_NE(svg.find("`touch PWNED4`$(touch PWNED5)"), std::string::npos);
+  EXPECT_NE(svg.find("!touch PWNED6"), std::string::npos);
+
+  // A bench whose scenario is a file with such a name.
+  const fs::path yaml = base / "x'`touch PWNED7`$(touch PWNED8).yaml";
+  fs::copy_file(fs::path(ARMPLAN_SOURCE_DIR) / "scenarios" / "two-link.yaml", yaml);
+  bench::Config c;
+  c.scenarios = {yaml.string()};
+  c.solvers = {"random"};
+  c.seeds = 1;
+  c.budget = 200;
+  c.out = (base / "bench").string();
+  std::ostringstream sink;
+  bench::run(c, sink);
+  const PlotReport brep = plot_bench(c.out, (base / "figures").string());
+  EXPECT_TRUE(brep.gnuplot);
+  bool titled = false;
+  for (const std::string& f : brep.figures)
+    if (f.rfind("ecdf_", 0) == 0 && f.size() > 4 && f.substr(f.size() - 4) == ".svg")
+      titled = titled || slurp(base / "figures" / f).find("`touch PWNED7`$(touch PWNED8)") != std::string::npos;
+  EXPECT_TRUE(titled);
+  for (const fs::path& where : {base, base / "solution", base / "figures", fs::current_path()})
+    for (const char* f : {"PWNED4", "PWNED5", "PWNED6", "PWNED7", "PWNED8"})
+      EXPECT_FALSE(fs::exists(where / f)) << where / f;
+}

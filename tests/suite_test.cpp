@@ -70,14 +70,22 @@ TEST(Suite, InstancesOfEveryFamilyWithTheirDimensions) {
     const int n = s.robot.dof(), mp = s.via_points;
     EXPECT_EQ(layout_of(s).dimension(), genes(n, mp)) << e.id;
     ++per_parameter[e.family + "/" + e.parameter];
-    if (e.family == "arms") EXPECT_EQ(n, e.parameter[1] - '0') << e.id;
-    if (e.family == "via") EXPECT_EQ(mp, e.parameter[1] - '0') << e.id;
-    if (e.family == "obstacles") EXPECT_EQ(static_cast<int>(s.obstacles.size()), e.parameter[1] - '0');
-    if (e.family == "via")
+    if (e.family == "arms") {
+      EXPECT_EQ(n, e.parameter[1] - '0') << e.id;
+    }
+    if (e.family == "via") {
+      EXPECT_EQ(mp, e.parameter[1] - '0') << e.id;
       EXPECT_EQ(s.obstacles.size(), e.parameter.find("obstacle") != std::string::npos ? 1u : 0u);
+    }
+    if (e.family == "obstacles") {
+      EXPECT_EQ(static_cast<int>(s.obstacles.size()), e.parameter[1] - '0');
+    }
   }
-  for (const auto& [key, count] : per_parameter)
-    if (key.rfind("paper/", 0) != 0) EXPECT_EQ(count, 5) << key;
+  for (const auto& [key, count] : per_parameter) {
+    if (key.rfind("paper/", 0) != 0) {
+      EXPECT_EQ(count, 5) << key;
+    }
+  }
   EXPECT_EQ(genes(3, 1), 9);
   EXPECT_EQ(layout_of(resolve_scenario("via/m3-free/2")).dimension(), 23);
   EXPECT_EQ(layout_of(resolve_scenario("arms/n5/1")).dimension(), 15);
@@ -136,8 +144,9 @@ TEST(Suite, ArmsAndPayloadsAsStated) {
   for (const SuiteEntry& e : suite_entries("armplan-v1")) {
     if (e.family != "payload" && e.family != "arms") continue;
     const Scenario s = resolve_scenario(e.id);
-    if (e.family == "payload")
+    if (e.family == "payload") {
       EXPECT_NEAR(s.robot.masses.back(), 0.5 * (e.parameter[1] - '0'), 1e-15) << e.id;
+    }
     // The start can be held at rest.
     const auto tau = static_torques(s.robot, s.start_joints);
     for (int i = 0; i < s.robot.dof(); ++i)
