@@ -3,6 +3,8 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <set>
+#include <tuple>
 
 #include "bench/bench.hpp"
 #include "problem/hash.hpp"
@@ -179,10 +181,12 @@ std::vector<RunRecord> select(const Config& c, const std::vector<RunRecord>& all
     return std::find(v.begin(), v.end(), s) - v.begin();
   };
   std::vector<RunRecord> runs;
+  std::set<std::tuple<std::string, std::string, std::uint64_t>> seen;  // first record wins
   for (const RunRecord& r : all)
     if (index(c.scenarios, r.scenario) < static_cast<long>(c.scenarios.size()) &&
         index(c.solvers, r.solver) < static_cast<long>(c.solvers.size()) && r.seed >= 1 &&
-        r.seed <= static_cast<std::uint64_t>(c.seeds) && r.budget == c.budget)
+        r.seed <= static_cast<std::uint64_t>(c.seeds) && r.budget == c.budget &&
+        seen.insert({r.scenario, r.solver, r.seed}).second)
       runs.push_back(r);
   std::sort(runs.begin(), runs.end(), [&](const RunRecord& a, const RunRecord& b) {
     return std::make_tuple(index(c.scenarios, a.scenario), index(c.solvers, a.solver), a.seed) <

@@ -80,6 +80,11 @@ RunRecord run_from_json(const nlohmann::json& j) {
   RunRecord r;
   r.scenario = j.at("scenario").get<std::string>();
   r.solver = j.at("solver").get<std::string>();
+  // Whole numbers only: nlohmann would truncate 1.5 to 1.
+  if (!j.at("seed").is_number_unsigned()) throw std::runtime_error("seed: not a whole number >= 0");
+  if (!j.at("budget").is_number_integer()) throw std::runtime_error("budget: not a whole number");
+  if (!j.at("evaluations").is_number_integer())
+    throw std::runtime_error("evaluations: not a whole number");
   r.seed = j.at("seed").get<std::uint64_t>();
   r.budget = j.at("budget").get<long>();
   r.fitness = number_or(j.at("fitness"));

@@ -293,7 +293,10 @@ std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
       std::ifstream in(config_path);
       try {
         old = nlohmann::json::parse(in);
-      } catch (...) {
+      } catch (const std::exception& e) {
+        // Runs whose configuration cannot be read cannot be checked.
+        throw InputError(config_path.string() + ": not valid JSON (" + e.what() +
+                         "); its runs cannot be checked against this bench");
       }
     }
     if (!c.resume)
@@ -306,12 +309,35 @@ std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
                        std::to_string(old.value("budget", -1L)) + " and polish_top " +
                        std::to_string(old.value("polish_top", 1)) + ", not " +
                        std::to_string(c.budget) + " and " + std::to_string(c.polish_top));
-    if (dropped > 0) {
-      // Rewrite without the cut line so appends stay well formed.
+    // The first record of a (scenario, solver, seed, budget) wins; the others
+    // are reported and left out.
+    std::set<std::string> seen;
+    std::vector<RunRecord> unique;
+    int duplicates = 0;
+    for (RunRecord& r : done) {
+      if (seen.insert(key(r.scenario, r.solver, r.seed) + "\x1f" + std::to_string(r.budget)).second)
+        unique.push_back(std::move(r));
+      else
+        ++duplicates;
+    }
+    done = std::move(unique);
+    bool final_newline = true;
+    {
+      std::ifstream in(runs_path, std::ios::binary | std::ios::ate);
+      if (in.tellg() > 0) {
+        in.seekg(-1, std::ios::end);
+        final_newline = in.get() == '\n';
+      }
+    }
+    if (dropped > 0 || duplicates > 0 || !final_newline) {
+      // Rewritten so that appends stay well formed and each run is there once.
       std::ostringstream all;
       for (const RunRecord& r : done) all << to_json(r).dump() << "\n";
       write_atomic(runs_path, all.str());
-      progress << "dropped 1 incomplete record (a run killed while being written)\n";
+      if (dropped > 0) progress << "dropped 1 incomplete record (a run killed while being written)\n";
+      if (duplicates > 0)
+        progress << "left out " << duplicates
+                 << " duplicate records (the first record of each run is kept)\n";
     }
   } else {
     fs::create_directories(dir, ec);
@@ -484,7 +510,9 @@ int run(const Config& config, std::ostream& progress) {
   }
   Scheduler scheduler(exclusive);
   std::atomic<int> lost{0};
-  std::ofstream out(fs::path(c.out) / "runs.jsonl", std::ios::app);
+  const std::string runs_file = (fs::path(c.out) / "runs.jsonl").string();
+  std::ofstream out(runs_file, std::ios::app);
+  if (!out) throw InputError(runs_file + ": cannot be opened for appending");
   std::mutex mutex;
   std::exception_ptr error;
   {
@@ -501,6 +529,7 @@ int run(const Config& config, std::ostream& progress) {
           const std::string line = to_json(rec).dump() + "\n";
           std::lock_guard<std::mutex> lock(mutex);
           out << line << std::flush;
+          if (!out) throw std::runtime_error(runs_file + ": a record could not be written (disk full?)");
           done.push_back(std::move(rec));
           bar.finished_one();
         } catch (...) {

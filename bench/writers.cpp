@@ -31,10 +31,20 @@ std::string file_tag(const std::string& text) {
 
 void write_atomic(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
+  bool ok = false;
   {
     std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    if (f) {
+      f << text;
+      f.flush();
+      f.close();  // a full disk shows at the flush or the close, not at <<
+      ok = !f.fail();
+    }
+  }
+  if (!ok) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + path.string() + " (disk full, or not writable?)");
   }
   fs::rename(tmp, path);
 }

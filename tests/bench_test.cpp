@@ -6,6 +6,7 @@
 
 #include "test_util.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <cmath>
@@ -25,6 +26,8 @@
 #include "bench/ioh.hpp"
 #include "bench/references.hpp"
 #include "bench/tables.hpp"
+#include "bench/writers.hpp"
+#include "problem/input_error.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 #include "problem/scenario.hpp"
@@ -731,4 +734,83 @@ TEST(BenchAggregates, PairwiseRankSumWithHolm) {
     EXPECT_NEAR(s.pairs[k].p, 0.1, 1e-12);
     EXPECT_NEAR(s.pairs[k].p_holm, 0.3, 1e-12);
   }
+}
+
+// Nothing lost, nothing invented (issue 10, item 5): a resumed runs.jsonl
+// with a duplicated record and no final newline keeps the first record of
+// each run, is repaired before the next append, and the tables count each
+// run once; a non-integer seed, a garbage config.json and an unwritable
+// output are errors that name their file.
+TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
+  const fs::path dir = fresh("dedupe");
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"random"};
+  c.seeds = 1;
+  c.budget = 200;
+  c.out = dir.string();
+  std::ostringstream sink;
+  run(c, sink);
+  const std::string one = armplan::testing_util::slurp(dir / "runs.jsonl");
+  ASSERT_EQ(std::count(one.begin(), one.end(), '\n'), 1);
+  RunRecord changed = read_runs((dir / "runs.jsonl").string())[0];
+  changed.fitness += 1;  // a second record of the same run, different: must lose
+  {
+    std::ofstream f(dir / "runs.jsonl", std::ios::app);
+    f << to_json(changed).dump();  // no final newline
+  }
+  c.seeds = 2;
+  c.resume = true;
+  std::ostringstream progress;
+  run(c, progress);
+  EXPECT_NE(progress.str().find("left out 1 duplicate records"), std::string::npos) << progress.str();
+  const std::string text = armplan::testing_util::slurp(dir / "runs.jsonl");
+  EXPECT_EQ(text.back(), '\n');
+  const auto runs = read_runs((dir / "runs.jsonl").string());
+  ASSERT_EQ(runs.size(), 2u);  // seed 1 once (the first record), seed 2
+  EXPECT_EQ(runs[0].seed, 1u);
+  EXPECT_NE(runs[0].fitness, changed.fitness);
+  EXPECT_EQ(runs[1].seed, 2u);
+  EXPECT_NE(armplan::testing_util::slurp(dir / "summary.md").find("| 2/2 |"), std::string::npos);
+  // select() keeps the first record of a run whatever the file holds.
+  std::vector<RunRecord> twice = runs;
+  twice.push_back(changed);
+  EXPECT_EQ(select(c, twice).size(), 2u);
+
+  // A seed of 1.5 is not truncated to 1: the line is named.
+  {
+    nlohmann::json j = to_json(runs[0]);
+    j["seed"] = 1.5;
+    std::ofstream f(dir / "bad.jsonl");
+    f << j.dump() << "\n" << to_json(runs[1]).dump() << "\n";
+  }
+  try {
+    read_runs((dir / "bad.jsonl").string());
+    ADD_FAILURE() << "a seed of 1.5 was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.jsonl: line 1 is not a run record (seed: not a whole number"),
+              std::string::npos) << e.what();
+  }
+  // A garbage config.json beside runs: an error, not an overwrite.
+  {
+    std::ofstream f(dir / "config.json");
+    f << "{ not json";
+  }
+  try {
+    run(c, sink);
+    ADD_FAILURE() << "a garbage config.json was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("config.json: not valid JSON"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(armplan::testing_util::slurp(dir / "config.json"), "{ not json");
+  // An output that cannot be written: the error names it, no temporary left.
+  fs::create_directories(dir / "blocked.txt.tmp" / "x");  // the temporary's name is taken
+  try {
+    write_atomic(dir / "blocked.txt", "text");
+    ADD_FAILURE() << "the write did not fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write " + (dir / "blocked.txt").string()),
+              std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "blocked.txt"));
 }
