@@ -112,6 +112,14 @@ int cmd_solve(const SolveArgs& a) {
                                                       std::to_string(a.seed),
                                     out.path().string()),
                       out.path().string());
+  // A trajectory that fails the dense-grid verification is not a result to
+  // use: the files are written (to inspect), the exit status says so.
+  const bool usable = rep.verification.feasible && std::isfinite(rep.criteria.fitness);
+  if (!usable) {
+    std::cerr << "armplan: the result fails verification (see " << (out.path() / "solution.json").string()
+              << ", verification); exit status 4\n";
+    return 4;
+  }
   return 0;
 }
 

@@ -279,3 +279,29 @@ TEST(Cli, ProblemSuite) {
   expect_clean_error(run_armplan("suite show obstacles/k9/1"), "unknown suite instance 'obstacles/k9/1'",
                      dir / "y");
 }
+
+// A result that fails the dense-grid verification: the files are written,
+// the exit status is 4 (README), one line on stderr says why. Torque limits
+// of 0.01 Nm cannot hold the paper's arm against gravity, so no trajectory
+// can pass.
+TEST(Cli, SolveExitStatusWhenTheResultFailsVerification) {
+  const fs::path dir = fresh("weak");
+  fs::create_directories(dir);
+  std::string yaml = slurp(fs::path(ARMPLAN_SOURCE_DIR) / "scenarios" / "paper-free.yaml");
+  const std::string from = "torque_limits: [45, 20, 5]";
+  ASSERT_NE(yaml.find(from), std::string::npos);
+  yaml.replace(yaml.find(from), from.size(), "torque_limits: [0.01, 0.01, 0.01]");
+  {
+    std::ofstream f(dir / "weak.yaml");
+    f << yaml;
+  }
+  const CmdRun r = run_armplan("solve --scenario " + (dir / "weak.yaml").string() +
+                               " --solver random --budget 50 --out " + (dir / "out").string());
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("fails verification"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "solution.json"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "trajectory.csv"));
+  const auto j = nlohmann::json::parse(slurp(dir / "out" / "solution.json"));
+  EXPECT_FALSE(j.at("verification").at("feasible").get<bool>());
+}
