@@ -152,25 +152,23 @@ int cmd_plot(const PlotArgs& a) {
   return 0;
 }
 
+// Exit status: 0 the file agrees and the trajectory is feasible; 3 it
+// agrees and the trajectory fails verification; 5 the file disagrees with a
+// fresh evaluation (each difference printed); 2 unreadable or malformed.
 int cmd_verify(const std::string& path) {
   const SolutionFile file = load_solution(path);
   const Scenario& scenario = file.scenario;
   const TrajectoryProblem problem(scenario);
-  const std::vector<double>& x = file.x;
-  const nlohmann::json& j = file.json;
-  const Report rep = evaluate_report(problem, x);
-  std::cout << "scenario  " << scenario.name << "\n" << summary_text(problem, rep, x);
-  // Compare with what the file claims.
-  if (j.contains("metrics") && j["metrics"].contains("fitness")) {
-    const auto& stored = j["metrics"]["fitness"];
-    const double s = stored.is_null() ? INFINITY : stored.get<double>();
-    const double f = rep.criteria.fitness;
-    const bool same = (std::isinf(s) && std::isinf(f)) ||
-                      std::abs(s - f) <= 1e-9 * std::max(1.0, std::abs(f));
-    std::cout << "stored    fitness " << s << (same ? " (matches)" : " (DIFFERS)") << "\n";
-    if (!same) return 1;
+  const SolutionCheck check = check_solution(problem, file, path);
+  std::cout << "scenario  " << scenario.name << "\n" << summary_text(problem, check.report, file.x);
+  for (const std::string& d : check.differences) std::cout << "DIFFERS   " << d << "\n";
+  if (!check.differences.empty()) {
+    std::cerr << "armplan: " << path << " disagrees with a fresh evaluation in "
+              << check.differences.size() << " fields; exit status 5\n";
+    return 5;
   }
-  return rep.verification.feasible ? 0 : 3;
+  if (check.compared) std::cout << "stored    metrics and verification (matches)\n";
+  return check.report.verification.feasible ? 0 : 3;
 }
 
 int cmd_list() {

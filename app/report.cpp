@@ -1,5 +1,7 @@
 #include "app/report.hpp"
 
+#include "problem/input_error.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -176,6 +178,88 @@ SolutionFile load_solution(const std::string& path) {
     throw InputError("solution file '" + path + "': field 'x': expected " + std::to_string(n) +
                      " genes, got " + std::to_string(f.x.size()));
   return f;
+}
+
+namespace {
+
+std::string text_of(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+SolutionCheck check_solution(const TrajectoryProblem& problem, const SolutionFile& file,
+                             const std::string& path) {
+  SolutionCheck out;
+  const std::vector<double>& x = file.x;
+  for (int i = 0; i < problem.dimension(); ++i)
+    if (!(x[i] >= problem.lower()[i] && x[i] <= problem.upper()[i]))
+      out.differences.push_back("x: gene " + std::to_string(i + 1) + " (" + problem.gene_name(i) +
+                                ") = " + text_of(x[i]) + " is outside its bounds [" +
+                                text_of(problem.lower()[i]) + ", " + text_of(problem.upper()[i]) + "]");
+  out.report = evaluate_report(problem, x);
+  const Criteria& c = out.report.criteria;
+  const Verification& v = out.report.verification;
+  auto malformed = [&](const std::string& field, const std::string& what) {
+    return InputError("solution file '" + path + "': field '" + field + "': " + what);
+  };
+  auto field = [&](const nlohmann::json& block, const std::string& b, const std::string& k) {
+    if (!block.is_object()) throw malformed(b, "expected an object");
+    if (!block.contains(k)) throw malformed(b + "." + k, "missing");
+    return block.at(k);
+  };
+  auto number = [&](const nlohmann::json& block, const std::string& b, const std::string& k,
+                    double now) {
+    const nlohmann::json j = field(block, b, k);
+    if (!j.is_null() && !j.is_number()) throw malformed(b + "." + k, "expected a number or null");
+    const bool stored_finite = !j.is_null();
+    const double s = stored_finite ? j.get<double>() : NAN;
+    const bool same = stored_finite ? std::isfinite(now) && std::abs(s - now) <= 1e-9 * std::max(1.0, std::abs(now))
+                                    : !std::isfinite(now);
+    if (!same)
+      out.differences.push_back(b + "." + k + ": stored " + (stored_finite ? text_of(s) : "null") +
+                                ", recomputed " + text_of(now));
+  };
+  auto boolean = [&](const nlohmann::json& block, const std::string& b, const std::string& k, bool now) {
+    const nlohmann::json j = field(block, b, k);
+    if (!j.is_boolean()) throw malformed(b + "." + k, "expected true or false");
+    if (j.get<bool>() != now)
+      out.differences.push_back(b + "." + k + ": stored " + (now ? "false" : "true") +
+                                ", recomputed " + (now ? "true" : "false"));
+  };
+  auto count = [&](const nlohmann::json& block, const std::string& b, const std::string& k, long now) {
+    const nlohmann::json j = field(block, b, k);
+    if (!j.is_number_integer()) throw malformed(b + "." + k, "expected a whole number");
+    if (j.get<long>() != now)
+      out.differences.push_back(b + "." + k + ": stored " + std::to_string(j.get<long>()) +
+                                ", recomputed " + std::to_string(now));
+  };
+  const nlohmann::json& j = file.json;
+  if (j.contains("metrics")) {
+    out.compared = true;
+    const nlohmann::json& m = j.at("metrics");
+    number(m, "metrics", "fitness", c.fitness);
+    number(m, "metrics", "f_ot", c.f_ot);
+    number(m, "metrics", "f_q", c.f_q);
+    number(m, "metrics", "f_c", c.f_c);
+    number(m, "metrics", "t_T", c.t_T);
+    number(m, "metrics", "f_f", c.f_f);
+    boolean(m, "metrics", "collision", c.collision);
+    boolean(m, "metrics", "reachable", c.reachable);
+  }
+  if (j.contains("verification")) {
+    out.compared = true;
+    const nlohmann::json& w = j.at("verification");
+    count(w, "verification", "samples", v.samples);
+    number(w, "verification", "peak_torque_ratio", v.peak_torque_ratio);
+    count(w, "verification", "peak_joint", v.peak_joint + 1);
+    number(w, "verification", "min_clearance", v.min_clearance);
+    boolean(w, "verification", "feasible", v.feasible);
+  }
+  return out;
 }
 
 OutputDir::OutputDir(const std::filesystem::path& dir) : dir_(dir) {

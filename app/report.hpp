@@ -35,6 +35,19 @@ struct SolutionFile {
 };
 SolutionFile load_solution(const std::string& path);
 
+// `armplan verify`: the file's claims against a fresh evaluation. Genes in
+// bounds; every field of the metrics and verification blocks that the file
+// has recomputed and compared (numbers to a relative 1e-9, null only with a
+// non-finite value, booleans and counts exactly). A block that is there
+// must be whole and well typed, else InputError naming the field.
+struct SolutionCheck {
+  Report report;
+  std::vector<std::string> differences;  // "metrics.f_q: stored 1.2, recomputed 1.3"
+  bool compared = false;                 // the file had metrics or verification
+};
+SolutionCheck check_solution(const TrajectoryProblem& problem, const SolutionFile& file,
+                             const std::string& path);
+
 // An output folder that is checked before any work: created if missing (and
 // removed again if nothing was committed), probed for writing. Files are
 // staged as hidden temporaries and renamed into place together by commit(),

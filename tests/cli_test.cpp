@@ -305,3 +305,62 @@ TEST(Cli, SolveExitStatusWhenTheResultFailsVerification) {
   const auto j = nlohmann::json::parse(slurp(dir / "out" / "solution.json"));
   EXPECT_FALSE(j.at("verification").at("feasible").get<bool>());
 }
+
+// verify re-checks every stored field (issue 10, item 2): a tampered metric,
+// a tampered verdict, a gene out of its bounds and a gene moved into a
+// collision disagree (exit 5, each difference named); a metric of the wrong
+// type is malformed (exit 2, one line naming the field); the untouched file
+// agrees (exit 0 or 3 by its verdict).
+TEST(Cli, VerifyRecomputesEveryField) {
+  const fs::path dir = fresh("verify");
+  const CmdRun s = run_armplan("solve --scenario paper-obstacle --solver ga --budget 2000 --out " +
+                               (dir / "ok").string());
+  ASSERT_EQ(s.code, 0) << s.err;
+  const nlohmann::json orig = nlohmann::json::parse(slurp(dir / "ok" / "solution.json"));
+  auto write = [&](const std::string& name, const nlohmann::json& j) {
+    const fs::path p = dir / (name + ".json");
+    std::ofstream f(p);
+    f << j.dump(2);
+    return p.string();
+  };
+  EXPECT_EQ(run_armplan("verify " + (dir / "ok" / "solution.json").string()).code, 0);
+
+  nlohmann::json j = orig;
+  j["metrics"]["f_q"] = orig["metrics"]["f_q"].get<double>() * 1.001;
+  CmdRun r = run_armplan("verify " + write("fq", j));
+  EXPECT_EQ(r.code, 5) << r.out << r.err;
+  EXPECT_NE(r.out.find("DIFFERS   metrics.f_q: stored"), std::string::npos) << r.out;
+
+  j = orig;
+  j["verification"]["feasible"] = false;
+  r = run_armplan("verify " + write("feasible", j));
+  EXPECT_EQ(r.code, 5);
+  EXPECT_NE(r.out.find("DIFFERS   verification.feasible: stored false, recomputed true"), std::string::npos) << r.out;
+
+  j = orig;
+  j["x"][7] = 9.0;  // t1 above its bound of 8
+  r = run_armplan("verify " + write("bounds", j));
+  EXPECT_EQ(r.code, 5);
+  EXPECT_NE(r.out.find("x: gene 8 (t1) = 9 is outside its bounds [0.10000000000000001, 8]"), std::string::npos) << r.out;
+
+  // The last joint's goal angle moved far: the fitness changes (recomputed
+  // and compared, not only printed).
+  j = orig;
+  j["x"][2] = orig["x"][2].get<double>() + 1.0;
+  r = run_armplan("verify " + write("moved", j));
+  EXPECT_EQ(r.code, 5);
+  EXPECT_NE(r.out.find("DIFFERS   metrics.fitness"), std::string::npos) << r.out;
+
+  j = orig;
+  j["metrics"]["fitness"] = "17.5";
+  r = run_armplan("verify " + write("type", j));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("field 'metrics.fitness': expected a number or null"), std::string::npos) << r.err;
+
+  j = orig;
+  j["verification"].erase("min_clearance");
+  r = run_armplan("verify " + write("missing", j));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("field 'verification.min_clearance': missing"), std::string::npos) << r.err;
+}
