@@ -75,7 +75,7 @@ void print_plot_report(const PlotReport& rep, const std::string& dir) {
     if (rep.figures.size() <= 24) {
       for (size_t k = 0; k < rep.figures.size(); ++k) std::cout << (k ? ", " : "") << rep.figures[k];
     } else {  // a suite's: the count, not a thousand names
-      std::cout << rep.figures.size() << " files (SVG and PNG, with their .dat and .gp)";
+      std::cout << rep.figures.size() << " figure files (SVG and PNG; beside them their .dat and .gp)";
     }
     std::cout << " in " << dir << "\n";
   } else {
