@@ -1,6 +1,7 @@
 #include "app/report.hpp"
 
 #include "problem/input_error.hpp"
+#include "problem/numbers.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -180,26 +181,11 @@ SolutionFile load_solution(const std::string& path) {
   return f;
 }
 
-namespace {
-
-std::string text_of(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
-
 SolutionCheck check_solution(const TrajectoryProblem& problem, const SolutionFile& file,
                              const std::string& path) {
   SolutionCheck out;
   const std::vector<double>& x = file.x;
-  for (int i = 0; i < problem.dimension(); ++i)
-    if (!(x[i] >= problem.lower()[i] && x[i] <= problem.upper()[i]))
-      out.differences.push_back("x: gene " + std::to_string(i + 1) + " (" + problem.gene_name(i) +
-                                ") = " + text_of(x[i]) + " is outside its bounds [" +
-                                text_of(problem.lower()[i]) + ", " + text_of(problem.upper()[i]) + "]");
+  for (const std::string& v : bounds_violations(problem, x)) out.differences.push_back("x: " + v);
   out.report = evaluate_report(problem, x);
   const Criteria& c = out.report.criteria;
   const Verification& v = out.report.verification;
@@ -220,8 +206,8 @@ SolutionCheck check_solution(const TrajectoryProblem& problem, const SolutionFil
     const bool same = stored_finite ? std::isfinite(now) && std::abs(s - now) <= 1e-9 * std::max(1.0, std::abs(now))
                                     : !std::isfinite(now);
     if (!same)
-      out.differences.push_back(b + "." + k + ": stored " + (stored_finite ? text_of(s) : "null") +
-                                ", recomputed " + text_of(now));
+      out.differences.push_back(b + "." + k + ": stored " + (stored_finite ? exact_text(s) : "null") +
+                                ", recomputed " + exact_text(now));
   };
   auto boolean = [&](const nlohmann::json& block, const std::string& b, const std::string& k, bool now) {
     const nlohmann::json j = field(block, b, k);

@@ -7,6 +7,7 @@
 
 #include "bench/writers.hpp"
 #include "problem/io/scenario_yaml.hpp"
+#include "problem/numbers.hpp"
 
 namespace armplan::bench {
 namespace fs = std::filesystem;
@@ -18,10 +19,7 @@ std::string ioh_family(const std::string& scenario) { return file_tag(family_of(
 
 std::string value(double v) {
   if (std::isinf(v)) return v > 0 ? "Inf" : "-Inf";
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  return exact_text(v);
 }
 
 }  // namespace

@@ -35,16 +35,8 @@ void check_start(const Problem& problem, const std::vector<double>& x0) {
   if (static_cast<int>(x0.size()) != n)
     throw InputError("start point x0: expected " + std::to_string(n) + " genes, got " +
                      std::to_string(x0.size()));
-  for (int i = 0; i < n; ++i) {
-    const double lo = problem.lower()[i], hi = problem.upper()[i];
-    if (!(x0[i] >= lo && x0[i] <= hi)) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "start point x0: gene " << i + 1 << " (" << problem.gene_name(i) << ") = " << x0[i]
-         << " is outside its bounds [" << lo << ", " << hi << "]";
-      throw InputError(os.str());
-    }
-  }
+  const std::vector<std::string> bad = bounds_violations(problem, x0);
+  if (!bad.empty()) throw InputError("start point x0: " + bad.front());
 }
 
 }  // namespace

@@ -9,11 +9,16 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace armplan {
 
 std::optional<double> parse_real(std::string_view text);
 std::optional<long long> parse_integer(std::string_view text);
+
+// A double as text that parse_real reads back to the same value (17
+// significant digits), for messages and files that must be exact.
+std::string exact_text(double v);
 
 }  // namespace armplan

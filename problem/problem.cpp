@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "problem/evaluation_log.hpp"
+#include "problem/numbers.hpp"
 
 namespace armplan {
 namespace {
@@ -136,6 +137,18 @@ void Problem::smooth(const double* x, double* objective, double* gradient, doubl
 
 Score uncounted_score(const Problem& problem, const double* x) {
   return sanitized(problem.evaluate_score(x));
+}
+
+std::vector<std::string> bounds_violations(const Problem& problem, const std::vector<double>& x) {
+  std::vector<std::string> out;
+  for (int i = 0; i < problem.dimension(); ++i) {
+    const double lo = problem.lower()[i], hi = problem.upper()[i];
+    if (!(x[i] >= lo && x[i] <= hi))
+      out.push_back("gene " + std::to_string(i + 1) + " (" + problem.gene_name(i) + ") = " +
+                    exact_text(x[i]) + " is outside its bounds [" + exact_text(lo) + ", " +
+                    exact_text(hi) + "]");
+  }
+  return out;
 }
 
 }  // namespace armplan

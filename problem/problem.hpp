@@ -124,4 +124,10 @@ class Problem {
 // For the measurement (the run wrapper, the log, reports), never for solvers.
 Score uncounted_score(const Problem& problem, const double* x);
 
+// Each gene of x outside its bounds (or not a number), as
+// "gene 8 (t1) = 9 is outside its bounds [0.10000000000000001, 8]"; x has
+// dimension() values. The one wording of the check, for a start point and a
+// saved solution alike.
+std::vector<std::string> bounds_violations(const Problem& problem, const std::vector<double>& x);
+
 }  // namespace armplan
