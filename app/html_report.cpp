@@ -176,12 +176,9 @@ window.addEventListener('load', function () {
 HtmlReportResult write_html_report(const std::string& bench_dir, const std::string& out_arg,
                                    const HtmlReportOptions& options) {
   const fs::path in = bench_dir;
-  for (const char* f : {"config.json", "runs.jsonl"})
-    if (!fs::exists(in / f))
-      throw InputError("'" + bench_dir + "' is not a bench folder: " + f + " is missing");
-  const bench::Config c = bench::read_bench(bench_dir);
-  const std::vector<bench::RunRecord> runs =
-      bench::select(c, bench::read_runs((in / "runs.jsonl").string()));
+  const bench::BenchFolder folder = bench::open_bench(bench_dir);
+  const bench::Config& c = folder.config;
+  const std::vector<bench::RunRecord>& runs = folder.runs;
   const fs::path out = out_arg.empty() ? in / "report.html" : fs::path(out_arg);
   if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
     throw InputError("--out '" + out.string() + "': its folder does not exist");
@@ -213,7 +210,7 @@ HtmlReportResult write_html_report(const std::string& bench_dir, const std::stri
   std::map<std::string, std::string> svg;  // figure stem -> inlined SVG
   bool drawn = false;
   if (have_gnuplot()) {
-    const PlotReport rep = plot_bench(bench_dir, scratch.string(), po);
+    const PlotReport rep = plot_bench(folder, summaries, scratch.string(), po);
     drawn = rep.gnuplot;
     int k = 0;
     for (const std::string& f : rep.figures)

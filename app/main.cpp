@@ -382,9 +382,9 @@ int cmd_bench_worker(const WorkerArgs& a) {
 
 // `armplan export BENCHDIR`: the bench's runs in the IOHprofiler format.
 int cmd_export(const std::string& dir, const std::string& out_arg) {
-  const bench::Config c = bench::read_bench(dir);
+  const bench::BenchFolder b = bench::open_bench(dir);
   const std::string out = out_arg.empty() ? dir + "/ioh" : out_arg;
-  const auto files = bench::write_ioh(c, bench::read_runs(dir + "/runs.jsonl"), out);
+  const auto files = bench::write_ioh(b.config, b.runs, out);
   std::cout << "wrote " << files.size() << " IOHprofiler files to " << out
             << " (load the folder, or a zip of it, into IOHanalyzer)\n";
   return 0;

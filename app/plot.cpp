@@ -391,23 +391,25 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
 
 PlotReport plot_bench(const std::string& bench_dir, const std::string& out_dir,
                       const BenchPlotOptions& options) {
-  const fs::path in = bench_dir, dir = out_dir;
-  for (const char* f : {"config.json", "runs.jsonl"})
-    if (!fs::exists(in / f))
-      throw InputError("'" + bench_dir + "' is not a bench folder: " + f + " is missing");
   // What the bench logged, read by the bench's own reader and aggregated by
   // its own functions: the figures show the numbers of its tables.
-  const bench::Config config = bench::read_bench(bench_dir);
-  const std::vector<bench::RunRecord> runs =
-      bench::select(config, bench::read_runs((in / "runs.jsonl").string()));
+  const bench::BenchFolder b = bench::open_bench(bench_dir);
+  std::vector<bench::ScenarioSummary> summaries;
+  for (const std::string& scen : b.config.scenarios)
+    summaries.push_back(bench::summarize_scenario(b.config, scen, b.runs));
+  return plot_bench(b, summaries, out_dir, options);
+}
+
+PlotReport plot_bench(const bench::BenchFolder& bench, const std::vector<bench::ScenarioSummary>& summaries,
+                      const std::string& out_dir, const BenchPlotOptions& options) {
+  const bench::Config& config = bench.config;
+  const std::vector<bench::RunRecord>& runs = bench.runs;
+  const fs::path dir = out_dir;
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) throw InputError("--out '" + out_dir + "': cannot create the folder");
 
   PlotReport rep;
-  std::vector<bench::ScenarioSummary> summaries;
-  for (const std::string& scen : config.scenarios)
-    summaries.push_back(bench::summarize_scenario(config, scen, runs));
   for (size_t si = 0; si < config.scenarios.size(); ++si) {
     const std::string& scen = config.scenarios[si];
     const std::vector<bench::RunRecord> sr = bench::of(runs, scen);

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench.hpp"
 #include "problem/trajectory_problem.hpp"
 
 namespace armplan {
@@ -48,6 +49,11 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
 // overall on each cost axis (ecdf_agg_GROUP_AXIS) and, with more than one
 // dimension, aRT to 1% against the dimension (scaling_AXIS).
 PlotReport plot_bench(const std::string& bench_dir, const std::string& dir,
+                      const BenchPlotOptions& options = {});
+// The same from an opened bench and its summaries (one per configured
+// scenario, in order), for a caller that has them already (the report).
+PlotReport plot_bench(const bench::BenchFolder& bench,
+                      const std::vector<bench::ScenarioSummary>& summaries, const std::string& dir,
                       const BenchPlotOptions& options = {});
 
 // Whether gnuplot is on the PATH.

@@ -109,6 +109,14 @@ Config read_config(const std::string& dir);
 // re-checked on load).
 Config read_bench(const std::string& dir);
 
+// A bench folder opened for post-processing: read_bench's configuration and
+// its runs (select of runs.jsonl). InputError when DIR is not a bench folder.
+struct BenchFolder {
+  Config config;
+  std::vector<RunRecord> runs;
+};
+BenchFolder open_bench(const std::string& dir);
+
 // The solvers of `--suite default`.
 std::vector<std::string> default_suite();
 

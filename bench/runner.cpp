@@ -475,6 +475,16 @@ Config read_bench(const std::string& dir) {
   return c;
 }
 
+BenchFolder open_bench(const std::string& dir) {
+  for (const char* f : {"config.json", "runs.jsonl"})
+    if (!fs::exists(fs::path(dir) / f))
+      throw InputError("'" + dir + "' is not a bench folder: " + f + " is missing");
+  BenchFolder b;
+  b.config = read_bench(dir);
+  b.runs = select(b.config, read_runs((fs::path(dir) / "runs.jsonl").string()));
+  return b;
+}
+
 RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,
                       std::uint64_t seed) {
   const Scenario s = resolve_scenario(scenario);
