@@ -47,12 +47,13 @@ void EvaluationLog::start(clockid_t cpu_clock) {
   knots_.assign(1, {0.0, 0.0});
 }
 
-void EvaluationLog::put(long index, CallKind kind, Score score, std::shared_ptr<Point> point) {
+void EvaluationLog::put(long index, CallKind kind, Score score, std::shared_ptr<Point> point,
+                        double now) {
   std::lock_guard<std::mutex> lock(mutex_);
   counts_.add(kind);
   double t = 0;
   if (timed_) {
-    t = wall_seconds() - wall0_ - measurement_wall_;
+    t = now - wall0_ - measurement_wall_;
     if (t - knots_.back().first >= 2e-3 &&
         (cpu_clock_ != CLOCK_THREAD_CPUTIME_ID || std::this_thread::get_id() == owner_))
       knots_.emplace_back(t, cpu_seconds(cpu_clock_) - cpu0_ - measurement_cpu_);

@@ -115,7 +115,8 @@ class EvaluationLog {
   };
   // Reserves `n` consecutive call numbers; returns the first (0-based).
   long reserve(long n);
-  void put(long index, CallKind kind, Score score, std::shared_ptr<Point> point);
+  // `now`: wall_seconds() when the call returned.
+  void put(long index, CallKind kind, Score score, std::shared_ptr<Point> point, double now);
 
   void charge_ancestors(double wall, double cpu);
   const Problem* problem_ = nullptr;

@@ -7,6 +7,7 @@
 #include <exception>
 #include <stdexcept>
 
+#include "problem/clock.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/numbers.hpp"
 
@@ -40,10 +41,12 @@ class LogAccess {
     }
     return r;
   }
+  // The call's time is read once for every log that observes it.
   static void put(const Reservation& r, long offset, CallKind kind, Score score,
                   const std::shared_ptr<EvaluationLog::Point>& point) {
+    const double now = wall_seconds();
     for (int k = 0; k < r.depth; ++k)
-      r.logs[k].first->put(r.logs[k].second + offset, kind, score, point);
+      r.logs[k].first->put(r.logs[k].second + offset, kind, score, point, now);
   }
   static std::shared_ptr<EvaluationLog::Point> point(const double* x, int n) {
     auto p = std::make_shared<EvaluationLog::Point>();

@@ -52,7 +52,7 @@ RunRecord rec(const std::string& solver, std::uint64_t seed, double f, bool feas
   r.counts.fitness = evals;
   r.calls.fitness = evals;
   r.wall_time_s = time;
-  r.cpu_time_s = evals * 1e-3;  // 1 ms of CPU per call
+  r.cpu_time_s = 0.1 + evals * 1e-3;  // 0.1 s to start, then 1 ms of CPU per call
   r.status = "budget_exhausted";
   for (const auto& [e, best] : history) {
     HistoryPoint h;
@@ -62,7 +62,7 @@ RunRecord rec(const std::string& solver, std::uint64_t seed, double f, bool feas
     h.calls.fitness = e - e / 4;  // penalized calls are stored with the fitness calls
     h.calls.smooth_value = e / 8;
     h.calls.smooth_derivatives = e / 4 - e / 8;
-    h.cpu_seconds = e * 1e-3;
+    h.cpu_seconds = 0.1 + e * 1e-3;  // not proportional to the calls
     r.history.push_back(h);
   }
   r.x = {1, 2, 3};
@@ -114,12 +114,15 @@ TEST(BenchAggregates, HandComputed) {
   // With unit weights fitness-equivalent evaluations are calls: aRT_fe = aRT.
   EXPECT_EQ(s.aRT_on(Axis::fitness_equivalent), art);
   EXPECT_FALSE(runtime(runs[2], 100.0, Axis::evaluations).has_value());
-  // CPU seconds: 1 ms per call in rec(), so run 1 reaches 10.5 at 0.5 s and
-  // every aRT is the evaluations' over 1000 (the unsuccessful runs' whole
-  // CPU time, 1 s, counted as COCO does).
-  EXPECT_DOUBLE_EQ(*runtime(runs[0], 10.5, Axis::cpu_seconds), 0.5);
+  // CPU seconds: 0.1 s, then 1 ms per call in rec(), so run 1 reaches 10.5
+  // at 0.6 s; each of the 3 runs adds 0.1 s to the total (the unsuccessful
+  // ones their whole CPU time, 1.1 s, as COCO counts them), so the aRT is the
+  // evaluations' over 1000 plus 0.3 s over the successes (2, 2, 2, 2, 2, 1, 1),
+  // not a rescaling of the evaluations.
+  EXPECT_DOUBLE_EQ(*runtime(runs[0], 10.5, Axis::cpu_seconds), 0.6);
+  const std::vector<int> succ = {2, 2, 2, 2, 2, 1, 1};
   for (size_t k = 0; k < art.size(); ++k) {
-    EXPECT_NEAR(s.aRT_on(Axis::cpu_seconds)[k], art[k] / 1000, 1e-12) << k;
+    EXPECT_NEAR(s.aRT_on(Axis::cpu_seconds)[k], art[k] / 1000 + 0.3 / succ[k], 1e-12) << k;
     // The bootstrap interval contains the estimate.
     EXPECT_LE(s.aRT_ci_on(Axis::cpu_seconds)[k].lower, s.aRT_on(Axis::cpu_seconds)[k]);
     EXPECT_GE(s.aRT_ci_on(Axis::cpu_seconds)[k].upper, s.aRT_on(Axis::cpu_seconds)[k]);
@@ -168,7 +171,8 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find(",2,650.0,650.0,0.6500,2,850.0,850.0,0.8500,2,1150.0,1150.0,1.1500,2,1350.0,1350.0,1.3500,2,1350.0,1350.0,1.3500,1,2900.0,2900.0,2.9000,1,2900.0,2900.0,2.9000,"),
+  // Per target: succ, aRT in evaluations, fitness-equivalent (unit weights), CPU s (HandComputed: aRT / 1000 + 0.3 / succ).
+  EXPECT_NE(csv.find(",2,650.0,650.0,0.8000,2,850.0,850.0,1.0000,2,1150.0,1150.0,1.3000,2,1350.0,1350.0,1.5000,2,1350.0,1350.0,1.5000,1,2900.0,2900.0,3.2000,1,2900.0,2900.0,3.2000,"),
             std::string::npos)
       << csv;
   // ECDF over the 16 targets 10 (1 + 10^(k/5)), k = -15..0 (f_ref = 10, A's
@@ -645,7 +649,8 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_EQ(sc[0].runs, 2);
   EXPECT_EQ(sc[0].successes, 1);
   EXPECT_DOUBLE_EQ(sc[0].aRT_on(Axis::evaluations), 1100.0);
-  EXPECT_DOUBLE_EQ(sc[0].aRT_on(Axis::cpu_seconds), 1.1);  // 1 ms per call in rec()
+  // CPU (rec(): 0.1 s + 1 ms per call): a1 at 0.2 s, a2 its whole 1.1 s.
+  EXPECT_DOUBLE_EQ(sc[0].aRT_on(Axis::cpu_seconds), 1.3);
   EXPECT_TRUE(std::isinf(sc[1].aRT_on(Axis::evaluations)));
   EXPECT_EQ(family_of("obstacles/k2/3"), "obstacles");
   EXPECT_EQ(family_of("paper/free"), "paper");
