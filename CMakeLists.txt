@@ -20,6 +20,16 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Ceres REQUIRED)
+# Optional: MPI for `mpirun -n N armplan bench` (Open MPI from Debian:
+# libopenmpi-dev, openmpi-bin).
+# The C API from C++ (no MPI C++ bindings: they are deprecated and not needed).
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+option(ARMPLAN_WITH_MPI "Run benches under mpirun (needs MPI)" ${MPI_CXX_FOUND})
+if(ARMPLAN_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "ARMPLAN_WITH_MPI=ON but no MPI was found (apt-get install libopenmpi-dev)")
+endif()
+
 # problem/ uses Ceres' header-only Jet type (ceres/jet.h) as its autodiff
 # scalar and declares the include path in problem/CMakeLists.txt; Ceres'
 # library is linked only by adapters/ceres.

@@ -12,4 +12,13 @@ target_link_libraries(armplan_app PUBLIC armplan::problem armplan::problem_io ar
                       armplan::bench nlohmann_json::nlohmann_json)
 
 add_executable(armplan main.cpp)
-target_link_libraries(armplan PRIVATE armplan::app armplan::solvers armplan::bench CLI11::CLI11)
+if(ARMPLAN_WITH_MPI)
+  # MPI first on the link line, so first in the symbol search order: MUMPS'
+  # sequential build (under Ipopt) exports stubs of MPI_Init, MPI_Comm_rank,
+  # MPI_Finalize and MPI_Wtime that would otherwise answer the bench's calls
+  # (every rank "rank 0"). bench/mpi.cpp checks its rank against the
+  # launcher's at start.
+  set(ARMPLAN_MPI_FIRST MPI::MPI_CXX)
+endif()
+target_link_libraries(armplan PRIVATE ${ARMPLAN_MPI_FIRST} armplan::app armplan::solvers armplan::bench
+                      CLI11::CLI11)

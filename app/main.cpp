@@ -355,27 +355,32 @@ int cmd_bench(bench::Config c, const BenchExtras& a) {
   }
   c.worker = self_executable();
   const int lost = bench::run(c, std::cerr);
+  if (lost == bench::kServedRank) return 0;  // a rank that served rank 0's bench
   std::cout << "wrote " << c.out << "/summary.md, summary.csv, summary.json, runs.csv, runs.jsonl, "
             << "ecdf.csv, convergence.csv\n";
   std::ifstream md(c.out + "/summary.md");
   std::cout << md.rdbuf();
   if (lost > 0) {
     std::cerr << "armplan: error: " << lost
-              << " runs were lost to a crash or a timeout (status in runs.jsonl)\n";
-    return 3;
+              << " runs were lost to a crash, a timeout or a lost rank (status in runs.jsonl)\n";
+    return bench::end_mpi(3);
   }
-  return 0;
+  return bench::end_mpi(0);
 }
 
 // `armplan bench-worker` (hidden): one run of a bench in its own process,
 // its record on stdout (bench/runner.cpp starts it).
 struct WorkerArgs {
-  std::string dir, scenario, solver;
+  std::string scenario, solver;
   std::uint64_t seed = 1;
+  long budget = 0;
+  int polish_top = 1;
 };
 
 int cmd_bench_worker(const WorkerArgs& a) {
-  const bench::Config c = bench::read_config(a.dir);
+  bench::Config c;
+  c.budget = a.budget;
+  c.polish_top = a.polish_top;
   std::cout << bench::to_json(bench::execute_job(c, a.scenario, a.solver, a.seed)).dump() << "\n";
   return std::cout.flush() ? 0 : 1;
 }
@@ -492,14 +497,20 @@ int main(int argc, char** argv) {
   bench->add_option("--timeout", bc.timeout_s, "seconds per run in a worker process before it is "
                     "killed and recorded as timeout (default: none)")
       ->check(CLI::PositiveNumber);
+  bench->add_option("--rank-timeout", bc.rank_timeout_s,
+                    "under mpirun: seconds without a word from a rank before it is lost and its "
+                    "run re-queued once")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
 
   WorkerArgs wa;
   auto* worker = app.add_subcommand("bench-worker", "");  // hidden: started by bench
   worker->group("");
-  worker->add_option("--dir", wa.dir)->required();
   worker->add_option("--scenario", wa.scenario)->required();
   worker->add_option("--solver", wa.solver)->required();
   add_integer(worker, "--seed", wa.seed, 0, kMaxSeed, "seed");
+  add_integer(worker, "--budget", wa.budget, 0, kMaxBudget, "problem calls per run");
+  add_integer(worker, "--polish-top", wa.polish_top, 1, 1'000'000, "see solve --polish-top");
 
   // `armplan references`: a bench preset that makes or improves a references
   // file: the strongest methods, long runs, several seeds.
@@ -546,6 +557,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (bench::mpi_launched() && !*bench && !*references && !*worker)
+      throw InputError("under mpirun only `armplan bench` and `armplan references` run (every "
+                       "rank would do the whole command)");
     if (*solve) return cmd_solve(sa);
     if (*verify) return cmd_verify(verify_path);
     if (*list) return cmd_list();

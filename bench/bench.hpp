@@ -57,6 +57,9 @@ struct RunRecord {
 };
 nlohmann::ordered_json to_json(const RunRecord& r);
 RunRecord run_from_json(const nlohmann::json& j);  // throws on a malformed record
+// Whether a record is of a run lost with its worker process or its MPI rank:
+// status "crashed: ...", "timeout: ..." or "lost: ..." (no result).
+bool is_lost(const RunRecord& r);
 
 // Reads a runs.jsonl file; a truncated last line (a killed bench) is dropped
 // and reported through `dropped`.
@@ -98,6 +101,9 @@ struct Config {
   std::string worker;
   bool isolate = false;
   double timeout_s = 0;
+  // Under mpirun (bench/mpi.cpp): a rank whose run has sent no heartbeat
+  // for this long is lost; its run is re-queued once.
+  double rank_timeout_s = 60;
 };
 // What config.json holds (the configuration a resume must match).
 nlohmann::ordered_json config_json(const Config& c);
@@ -283,8 +289,34 @@ std::vector<ScalingPoint> scaling(const Config& c, const std::vector<RunRecord>&
 // ---- runner and writers ----------------------------------------------------
 
 // Validates (throws InputError), runs what is not done yet, writes every
-// output. Returns the number of runs lost to a crash or a timeout.
+// output. Returns the number of runs lost to a crash or a timeout (or, under
+// MPI, with their rank). Started under mpirun, the ranks share the runs
+// (run_mpi); on every rank but 0, run() serves rank 0 and returns kServedRank
+// when it is done (that process has nothing to report).
 int run(const Config& config, std::ostream& progress);
+inline constexpr int kServedRank = -1;
+
+// ---- MPI (bench/mpi.cpp; bench/no_mpi.cpp when built without MPI) ----------
+
+// Whether this process was started by mpirun/srun as one of several ranks
+// (Open MPI's, MPICH's or PMIx's environment), whether or not armplan was
+// built with MPI.
+bool mpi_launched();
+// Whether this build can run a bench under MPI.
+bool mpi_available();
+// The bench on the ranks of MPI_COMM_WORLD: rank 0 opens the session, hands
+// out one run at a time to each rank that asks (itself included, on a
+// thread of its own), appends every record to runs.jsonl as it arrives and
+// writes the outputs; the other ranks run what they are given. A rank
+// silent for Config::rank_timeout_s is lost, its run re-queued once (a
+// second loss is recorded as status "lost: ..."), events.jsonl and the
+// summary say so. Throws, like run(), when the bench cannot start.
+int run_mpi(const Config& config, std::ostream& progress);
+// The end of a process that ran a bench: `status` back, after MPI_Finalize;
+// when a rank was lost (it may never reach MPI_Finalize) the job is ended
+// with MPI_Abort(status) instead, after stdout and stderr are flushed.
+// Without MPI it only returns `status`.
+int end_mpi(int status);
 
 // One run of a bench, in this process: what a worker process does (armplan
 // bench-worker). The budget and polish_top are those of `c`.

@@ -144,6 +144,12 @@ std::vector<RunRecord> read_runs(const std::string& path, int* dropped) {
   return runs;
 }
 
+bool is_lost(const RunRecord& r) {
+  for (const char* s : {"crashed", "timeout", "lost"})
+    if (r.status.rfind(s, 0) == 0) return true;
+  return false;
+}
+
 nlohmann::ordered_json config_json(const Config& c) {
   return {{"budget", c.budget}, {"polish_top", c.polish_top}, {"scenarios", c.scenarios},
           {"solvers", c.solvers}, {"seeds", c.seeds}};

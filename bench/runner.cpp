@@ -1,5 +1,7 @@
-// The bench runner: validation, resume, the job list, the worker pool with
-// its scheduler, progress.
+// The bench runner: the session (validation, resume, the job list, cost
+// weights, outputs: bench/session.hpp), worker processes, and the thread pool
+// with its scheduler that runs a session in one process. Under mpirun the
+// ranks of bench/mpi.cpp run the session instead.
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -18,6 +20,7 @@
 #include "adapters/solvers.hpp"
 #include "bench/bench.hpp"
 #include "bench/references.hpp"
+#include "bench/session.hpp"
 #include "bench/writers.hpp"
 #include "optimizers/chain.hpp"
 #include "optimizers/parallel.hpp"
@@ -93,34 +96,25 @@ std::string describe_signal(int sig) {
   return d ? d : "unknown signal";
 }
 
-// A record for a run lost with its worker process.
-RunRecord lost_run(const std::string& scenario, const std::string& solver, std::uint64_t seed,
-                   const Config& c, const std::string& status, double wall) {
-  RunRecord r;
-  r.scenario = scenario;
-  r.solver = solver;
-  r.seed = seed;
-  r.budget = c.budget;
-  r.fitness = r.f_ot = r.f_q = r.f_c = r.t_T = NAN;
-  r.peak_torque_ratio = r.min_clearance = NAN;
-  r.wall_time_s = wall;
-  r.status = status;
-  return r;
-}
-
-// Runs one job in a worker process: `c.worker bench-worker --dir DIR
-// --scenario S --solver V --seed N` (no shell), its record read from the
-// worker's stdout. A signal or the timeout loses the run (a record says how);
-// any other failure of the worker is an error of the bench.
-RunRecord execute_in_worker(const Config& c, const std::string& scenario,
-                            const std::string& solver, std::uint64_t seed) {
+// Runs one job in a worker process: `c.worker bench-worker --scenario S
+// --solver V --seed N --budget B --polish-top P` (no shell; nothing read from
+// the bench folder, so a rank of an MPI job needs no shared file system for
+// it), its record read from the worker's stdout. A signal or the timeout
+// loses the run (a record says how); any other failure of the worker is an
+// error of the bench.
+RunRecord execute_in_worker(const Config& c, const detail::Job& job) {
+  const std::string& scenario = job.scenario;
+  const std::string& solver = job.solver;
+  const std::uint64_t seed = job.seed;
   int fd[2];
   if (pipe2(fd, O_CLOEXEC) != 0) throw std::runtime_error("bench: cannot create a pipe");
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, fd[1], STDOUT_FILENO);
-  std::vector<std::string> args = {c.worker, "bench-worker", "--dir", c.out, "--scenario",
-                                   scenario, "--solver", solver, "--seed", std::to_string(seed)};
+  std::vector<std::string> args = {c.worker,   "bench-worker", "--scenario",   scenario,
+                                   "--solver",  solver,         "--seed",       std::to_string(seed),
+                                   "--budget",  std::to_string(c.budget),
+                                   "--polish-top", std::to_string(c.polish_top)};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -167,10 +161,10 @@ RunRecord execute_in_worker(const Config& c, const std::string& scenario,
   if (timed_out) {
     std::ostringstream os;
     os << "timeout: killed after " << std::fixed << std::setprecision(1) << c.timeout_s << " s";
-    return lost_run(scenario, solver, seed, c, os.str(), wall);
+    return detail::lost_run(job, c, os.str(), wall);
   }
   if (WIFSIGNALED(st))
-    return lost_run(scenario, solver, seed, c,
+    return detail::lost_run(job, c,
                     "crashed: signal " + std::to_string(WTERMSIG(st)) + " (" +
                         describe_signal(WTERMSIG(st)) + ")", wall);
   if (!WIFEXITED(st) || WEXITSTATUS(st) != 0)
@@ -247,16 +241,8 @@ class Scheduler {
 
 namespace {
 
-struct Job {
-  std::string scenario, solver;
-  std::uint64_t seed;
-};
-
-// Everything a bench needs, checked before any run.
-struct Prepared {
-  std::map<std::string, Scenario> scenarios;
-  std::map<std::string, std::unique_ptr<Optimizer>> solvers;  // shared by the runs
-};
+using detail::Job;
+using detail::Prepared;
 
 Prepared validate(const Config& c) {
   if (c.seeds < 1) throw InputError("--seeds: must be >= 1, got " + std::to_string(c.seeds));
@@ -360,33 +346,6 @@ std::vector<Job> pending(const Config& c, const std::vector<RunRecord>& done) {
         if (!have.count(key(s, v, seed))) jobs.push_back({s, v, static_cast<std::uint64_t>(seed)});
   return jobs;
 }
-
-class Progress {
- public:
-  Progress(std::ostream& os, size_t total) : os_(os), total_(total), t0_(wall()) { show(); }
-  void finished_one() {
-    ++finished_;
-    show();
-  }
-  ~Progress() { os_ << "\n"; }
-
- private:
-  static double wall() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  }
-  void show() {
-    const double el = wall() - t0_;
-    const double rem = finished_ > 0 ? el / finished_ * (total_ - finished_) : 0;
-    const int width = 30;
-    const int filled = total_ ? static_cast<int>(width * finished_ / total_) : width;
-    os_ << "\rbench [" << std::string(filled, '=') << std::string(width - filled, ' ') << "] "
-        << finished_ << "/" << total_ << " runs, elapsed " << hms(el) << ", remaining ~"
-        << (finished_ ? hms(rem) : std::string("?")) << std::flush;
-  }
-  std::ostream& os_;
-  size_t total_, finished_ = 0;
-  double t0_;
-};
 
 // Per-call time of each kind on one instance, relative to a paper-fitness
 // call: 20 points uniform in the bounds whose final posture is reachable (an
@@ -492,20 +451,131 @@ RunRecord execute_job(const Config& c, const std::string& scenario, const std::s
   return execute(scenario, s, solver, *o, seed, c);
 }
 
-int run(const Config& config, std::ostream& progress) {
-  Config c = config;
-  References refs;
-  if (!c.references.empty()) {
-    refs = load_references(c.references);  // checked before any run
-    for (const auto& [id, r] : refs) c.reference_values[id] = r.fitness;
-  }
-  const Prepared p = validate(c);
-  std::vector<RunRecord> done = open_folder(c, progress);
-  c.weights = cost_weights(c, p);
-  const std::vector<Job> jobs = pending(c, done);
-  const size_t all = static_cast<size_t>(c.seeds) * c.scenarios.size() * c.solvers.size();
-  if (jobs.size() < all) progress << "resuming: " << all - jobs.size() << " runs already done\n";
+namespace detail {
 
+const Scenario& Prepared::scenario(const std::string& name) {
+  auto it = scenarios.find(name);
+  if (it == scenarios.end()) it = scenarios.emplace(name, resolve_scenario(name)).first;
+  return it->second;
+}
+
+const Optimizer& Prepared::solver(const std::string& spec) {
+  auto it = solvers.find(spec);
+  if (it == solvers.end()) it = solvers.emplace(spec, make_solver(default_registry(), spec)).first;
+  return *it->second;
+}
+
+RunRecord run_job(const Config& c, Prepared& p, const Job& j, bool in_worker) {
+  if (in_worker) return execute_in_worker(c, j);
+  return execute(j.scenario, p.scenario(j.scenario), j.solver, p.solver(j.solver), j.seed, c);
+}
+
+RunRecord lost_run(const Job& j, const Config& c, const std::string& status, double wall) {
+  RunRecord r;
+  r.scenario = j.scenario;
+  r.solver = j.solver;
+  r.seed = j.seed;
+  r.budget = c.budget;
+  r.fitness = r.f_ot = r.f_q = r.f_c = r.t_T = NAN;
+  r.peak_torque_ratio = r.min_clearance = NAN;
+  r.wall_time_s = wall;
+  r.status = status;
+  return r;
+}
+
+void Session::append(RunRecord r) {
+  if (is_lost(r)) ++lost;
+  out << to_json(r).dump() << "\n" << std::flush;
+  if (!out) throw std::runtime_error(runs_file + ": a record could not be written (disk full?)");
+  done.push_back(std::move(r));
+}
+
+void Session::event(const nlohmann::ordered_json& e) {
+  const fs::path path = fs::path(c.out) / "events.jsonl";
+  std::ofstream f(path, std::ios::app);
+  f << e.dump() << "\n" << std::flush;
+  if (!f) throw std::runtime_error(path.string() + ": an event could not be written (disk full?)");
+}
+
+std::unique_ptr<Session> open_session(const Config& config, std::ostream& progress) {
+  auto s = std::make_unique<Session>();
+  s->c = config;
+  Config& c = s->c;
+  if (!c.references.empty()) {
+    s->refs = load_references(c.references);  // checked before any run
+    for (const auto& [id, r] : s->refs) c.reference_values[id] = r.fitness;
+  }
+  s->p = validate(c);
+  s->done = open_folder(c, progress);
+  c.weights = cost_weights(c, s->p);
+  s->jobs = pending(c, s->done);
+  const size_t all = static_cast<size_t>(c.seeds) * c.scenarios.size() * c.solvers.size();
+  if (s->jobs.size() < all) progress << "resuming: " << all - s->jobs.size() << " runs already done\n";
+  s->runs_file = (fs::path(c.out) / "runs.jsonl").string();
+  s->out.open(s->runs_file, std::ios::app);
+  if (!s->out) throw InputError(s->runs_file + ": cannot be opened for appending");
+  return s;
+}
+
+int close_session(Session& s, std::ostream& progress) {
+  Config& c = s.c;
+  if (c.update_references) {
+    const int changed = improve_references(s.refs, select(c, s.done));
+    save_references(c.references, s.refs);
+    for (const auto& [id, r] : s.refs) c.reference_values[id] = r.fitness;
+    progress << "references: " << changed << " of " << c.scenarios.size()
+             << " instances improved or added in " << c.references << "\n";
+  }
+  if (!c.references.empty()) {
+    // The references this bench's tables use, kept with its runs.
+    References used;
+    for (const std::string& name : c.scenarios)
+      if (s.refs.count(name)) used[name] = s.refs.at(name);
+    save_references((fs::path(c.out) / "references.json").string(), used);
+  }
+  write_outputs(c, s.done);
+  if (s.lost > 0)
+    progress << s.lost << " runs lost to a crash or a timeout of their worker (status in runs.jsonl)\n";
+  return s.lost;
+}
+
+Progress::Progress(std::ostream& os, size_t total)
+    : os_(os), total_(total), t0_(std::chrono::steady_clock::now()) {
+  show();
+}
+
+void Progress::finished_one() {
+  ++finished_;
+  show();
+}
+
+Progress::~Progress() { os_ << "\n"; }
+
+void Progress::show() {
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  const double rem = finished_ > 0 ? el / finished_ * (total_ - finished_) : 0;
+  const int width = 30;
+  const int filled = total_ ? static_cast<int>(width * finished_ / total_) : width;
+  os_ << "\rbench [" << std::string(filled, '=') << std::string(width - filled, ' ') << "] "
+      << finished_ << "/" << total_ << " runs, elapsed " << hms(el) << ", remaining ~"
+      << (finished_ ? hms(rem) : std::string("?")) << std::flush;
+}
+
+}  // namespace detail
+
+bool mpi_launched() {
+  // Open MPI's mpirun, MPICH's Hydra, or a PMIx launcher (srun --mpi=pmix).
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+int run(const Config& config, std::ostream& progress) {
+  if (mpi_launched()) return run_mpi(config, progress);
+  const std::unique_ptr<detail::Session> session = detail::open_session(config, progress);
+  detail::Session& s = *session;
+  const Config& c = s.c;
+  const std::vector<Job>& jobs = s.jobs;
   const int n = std::max(1, std::min<int>(c.jobs > 0 ? c.jobs : hardware_threads(),
                                           static_cast<int>(std::max<size_t>(1, jobs.size()))));
   // In a worker process: every run with --isolate; else, when runs go in
@@ -513,34 +583,23 @@ int run(const Config& config, std::ostream& progress) {
   // that they need not wait for each other.
   std::vector<bool> exclusive, in_worker;
   for (const Job& j : jobs) {
-    const bool unsafe = p.solvers.at(j.solver)->thread_safety() == ThreadSafety::none;
+    const bool unsafe = s.p.solver(j.solver).thread_safety() == ThreadSafety::none;
     const bool w = !c.worker.empty() && (c.isolate || (unsafe && n > 1));
     in_worker.push_back(w);
     exclusive.push_back(unsafe && !w);
   }
   Scheduler scheduler(exclusive);
-  std::atomic<int> lost{0};
-  const std::string runs_file = (fs::path(c.out) / "runs.jsonl").string();
-  std::ofstream out(runs_file, std::ios::app);
-  if (!out) throw InputError(runs_file + ": cannot be opened for appending");
   std::mutex mutex;
   std::exception_ptr error;
   {
-    Progress bar(progress, jobs.size());
+    detail::Progress bar(progress, jobs.size());
     auto worker = [&]() {
       while (const std::optional<size_t> i = scheduler.take()) {
         try {
-          const Job& j = jobs[*i];
-          RunRecord rec = in_worker[*i] ? execute_in_worker(c, j.scenario, j.solver, j.seed)
-                                        : execute(j.scenario, p.scenarios.at(j.scenario),
-                                                  j.solver, *p.solvers.at(j.solver), j.seed, c);
-          if (rec.status.rfind("crashed", 0) == 0 || rec.status.rfind("timeout", 0) == 0) ++lost;
+          RunRecord rec = detail::run_job(c, s.p, jobs[*i], in_worker[*i]);
           scheduler.done(*i);
-          const std::string line = to_json(rec).dump() + "\n";
           std::lock_guard<std::mutex> lock(mutex);
-          out << line << std::flush;
-          if (!out) throw std::runtime_error(runs_file + ": a record could not be written (disk full?)");
-          done.push_back(std::move(rec));
+          s.append(std::move(rec));
           bar.finished_one();
         } catch (...) {
           scheduler.stop();
@@ -554,24 +613,7 @@ int run(const Config& config, std::ostream& progress) {
     for (auto& t : pool) t.join();
   }
   if (error) std::rethrow_exception(error);
-  if (c.update_references) {
-    const int changed = improve_references(refs, select(c, done));
-    save_references(c.references, refs);
-    for (const auto& [id, r] : refs) c.reference_values[id] = r.fitness;
-    progress << "references: " << changed << " of " << c.scenarios.size()
-             << " instances improved or added in " << c.references << "\n";
-  }
-  if (!c.references.empty()) {
-    // The references this bench's tables use, kept with its runs.
-    References used;
-    for (const std::string& s : c.scenarios)
-      if (refs.count(s)) used[s] = refs.at(s);
-    save_references((fs::path(c.out) / "references.json").string(), used);
-  }
-  write_outputs(c, done);
-  if (lost > 0)
-    progress << lost << " runs lost to a crash or a timeout of their worker (status in runs.jsonl)\n";
-  return lost;
+  return detail::close_session(s, progress);
 }
 
 }  // namespace armplan::bench

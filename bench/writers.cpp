@@ -240,6 +240,45 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
                           {"aRT_1pct_cpu_seconds", number_or_null(p.aRT_on(Axis::cpu_seconds))}});
   }
   js["scaling"] = js_scaling;
+  // What was lost: runs (with their worker process or rank) and ranks (their
+  // run re-queued), from runs.jsonl and events.jsonl.
+  nlohmann::ordered_json lost_runs = nlohmann::ordered_json::array(), events = nlohmann::ordered_json::array();
+  for (const RunRecord& r : runs)
+    if (is_lost(r))
+      lost_runs.push_back({{"scenario", r.scenario}, {"solver", r.solver}, {"seed", r.seed}, {"status", r.status}});
+  if (std::ifstream ev(dir / "events.jsonl"); ev) {
+    std::string line;
+    while (std::getline(ev, line)) {
+      if (line.empty()) continue;
+      try {
+        events.push_back(nlohmann::ordered_json::parse(line));
+      } catch (const std::exception&) {
+        // A line cut by a kill: what it said is lost, the rest is reported.
+      }
+    }
+  }
+  js["lost_runs"] = lost_runs;
+  js["events"] = events;
+  if (!lost_runs.empty() || !events.empty()) {
+    md << "\n## Lost runs and ranks\n\n";
+    if (!lost_runs.empty()) {
+      md << lost_runs.size() << " runs have no result (counted as failed runs above):\n\n";
+      for (const auto& l : lost_runs)
+        md << "- " << l["scenario"].get<std::string>() << " / " << l["solver"].get<std::string>()
+           << " / seed " << l["seed"].get<std::uint64_t>() << ": " << l["status"].get<std::string>() << "\n";
+    }
+    if (!events.empty()) {
+      md << (lost_runs.empty() ? "" : "\n") << events.size() << " ranks were lost (events.jsonl):\n\n";
+      for (const auto& e : events) {
+        md << "- rank " << e.value("rank", -1) << ": " << e.value("why", std::string());
+        if (e.contains("scenario"))
+          md << "; its run " << e["scenario"].get<std::string>() << " / " << e["solver"].get<std::string>()
+             << " / seed " << e["seed"].get<std::uint64_t>()
+             << (e.value("requeued", false) ? " was re-queued" : " was recorded as lost");
+        md << "\n";
+      }
+    }
+  }
   write_atomic(dir / "summary.md", md.str());
   write_atomic(dir / "summary.csv", csv.str());
   write_atomic(dir / "summary.json", js.dump(2) + "\n");
