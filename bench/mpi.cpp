@@ -101,6 +101,12 @@ std::optional<MPI_Status> probe(int from) {
   return st;
 }
 
+// Started by mpirun --enable-recovery: the job outlives a rank that dies.
+bool recovery() {
+  const char* v = std::getenv("OMPI_MCA_orte_enable_recovery");
+  return v && std::string(v) == "1";
+}
+
 double beat_period(const Config& c) { return std::min(1.0, c.rank_timeout_s / 5); }
 
 // Every rank but 0: runs what rank 0 hands out until told to stop.
@@ -121,7 +127,16 @@ int serve(const Config& c) {
       continue;
     }
     const std::string text = receive(*st);
-    if (st->MPI_TAG == kStop) break;
+    if (st->MPI_TAG == kStop) {
+      if (text == "exit") {
+        // A rank was lost under --enable-recovery: MPI_Finalize could wait
+        // for it (bench/mpi.cpp, end_mpi).
+        std::cout.flush();
+        std::cerr.flush();
+        _exit(0);
+      }
+      break;
+    }
     const nlohmann::json msg = nlohmann::json::parse(text);
     const Job job{msg.at("scenario"), msg.at("solver"), msg.at("seed").get<std::uint64_t>()};
     const long index = msg.at("i").get<long>();
@@ -384,7 +399,8 @@ int lead(const Config& config, int size, std::ostream& progress) {
     }
   }
   for (int r = 1; r < size; ++r)
-    if (ranks[static_cast<size_t>(r)].state == Rank::idle) send(r, kStop);
+    if (ranks[static_cast<size_t>(r)].state == Rank::idle)
+      send(r, kStop, !g_lost_ranks.empty() && recovery() ? "exit" : "finalize");
   return detail::close_session(s, progress);
 }
 
@@ -406,29 +422,38 @@ int end_mpi(int status) {
   std::cout.flush();
   std::cerr.flush();
   if (!g_lost_ranks.empty()) {
-    const char* recovery = std::getenv("OMPI_MCA_orte_enable_recovery");
-    if (!recovery || std::string(recovery) != "1") {
-      // Open MPI ends the job on MPI_Abort, a hung rank with it.
+    const std::string here = host_name();
+    if (!recovery()) {
+      // Open MPI ends the job on MPI_Abort, a hung rank with it: with
+      // SIGTERM, which a stopped process (SIGSTOP, a suspended job) takes
+      // only once continued, so a stopped rank of this host is continued
+      // (without, mpirun waited for it in 2 of 11 tries here).
+      for (const Place& p : g_lost_ranks)
+        if (p.host == here && p.pid > 0) kill(static_cast<pid_t>(p.pid), SIGCONT);
       std::cerr << "armplan: " << g_lost_ranks.size()
                 << " ranks were lost; the MPI job is ended with MPI_Abort (a lost rank may never "
                    "reach MPI_Finalize)\n"
                 << std::flush;
       MPI_Abort(MPI_COMM_WORLD, status);
     }
-    // mpirun --enable-recovery: MPI_Abort would not end the job, and the
-    // others wait in MPI_Finalize for every rank that is not dead. A lost
-    // rank of this host is killed (it died, or hangs); one elsewhere cannot be.
-    const std::string here = host_name();
+    // mpirun --enable-recovery: MPI_Abort does not end the job, and
+    // MPI_Finalize can wait for a dead rank (Open MPI 4.1: it did in about
+    // half of the tries here). The live ranks were told to exit; a lost rank
+    // of this host is killed (it died, or hangs); one elsewhere cannot be.
     for (const Place& p : g_lost_ranks) {
       if (p.host == here && p.pid > 0) {
         kill(static_cast<pid_t>(p.pid), SIGKILL);
       } else {
         std::cerr << "armplan: lost rank " << p.rank << " runs on " << (p.host.empty() ? "?" : p.host)
-                  << ", not here: if it hangs rather than died, MPI_Finalize waits for it (kill "
-                     "it, or run without --enable-recovery)\n"
-                  << std::flush;
+                  << ", not here: if it hangs rather than died, mpirun waits for it (kill it)\n";
       }
     }
+    std::cerr << "armplan: " << g_lost_ranks.size()
+              << " ranks were lost; the ranks exit without MPI_Finalize (under --enable-recovery "
+                 "mpirun then exits 0 whatever this status, " << status
+              << ": summary.json's lost_runs and events say what was lost)\n"
+              << std::flush;
+    _exit(status);
   }
   MPI_Finalize();
   g_initialized = false;

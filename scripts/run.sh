@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libpagmo-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox chromium)
+  gnuplot-nox chromium libopenmpi-dev openmpi-bin)
 
 install() {
   local missing=()

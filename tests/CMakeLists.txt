@@ -32,3 +32,11 @@ target_compile_definitions(suite_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOUR
 armplan_test(stats_test armplan::bench)
 armplan_test(report_test armplan::app armplan::bench armplan::problem)
 target_compile_definitions(report_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(ARMPLAN_WITH_MPI AND MPIEXEC_EXECUTABLE)
+  # mpirun against the serial bench; needs mpirun (openmpi-bin).
+  armplan_test(mpi_test)
+  target_link_libraries(mpi_test PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(mpi_test PRIVATE ARMPLAN_EXE="$<TARGET_FILE:armplan>"
+    ARMPLAN_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_test armplan)
+endif()
