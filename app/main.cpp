@@ -494,8 +494,9 @@ int main(int argc, char** argv) {
   bench->add_flag("--isolate", bc.isolate,
                   "every run in its own worker process (a crash or a timeout loses that run "
                   "only); without it, only the runs of solvers that are not thread-safe are");
-  bench->add_option("--timeout", bc.timeout_s, "seconds per run in a worker process before it is "
-                    "killed and recorded as timeout (default: none)")
+  bench->add_option("--timeout", bc.timeout_s, "seconds per run before its worker process is "
+                    "killed and the run recorded as timeout (every run in a worker process, as "
+                    "with --isolate; default: none)")
       ->check(CLI::PositiveNumber);
   bench->add_option("--rank-timeout", bc.rank_timeout_s,
                     "under mpirun: seconds without a word from a rank before it is lost and its "

@@ -95,9 +95,9 @@ struct Config {
   // Worker processes (bench/runner.cpp): `worker` is the armplan executable
   // (its hidden `bench-worker` command runs one job); when set and more than
   // one job runs at a time, the runs of solvers that are not thread-safe run
-  // in worker processes, in parallel; with `isolate`, every run does. A
-  // worker that dies of a signal, or outlives `timeout_s` (> 0), loses its
-  // run only: recorded with status "crashed" or "timeout".
+  // in worker processes, in parallel; with `isolate` or a `timeout_s` (> 0),
+  // every run does. A worker that dies of a signal, or outlives `timeout_s`,
+  // loses its run only: recorded with status "crashed" or "timeout".
   std::string worker;
   bool isolate = false;
   double timeout_s = 0;

@@ -146,7 +146,7 @@ int serve(const Config& c) {
     std::atomic<bool> finished{false};
     std::thread runner([&] {
       try {
-        answer = to_json(detail::run_job(c, p, job, c.isolate && !c.worker.empty())).dump();
+        answer = to_json(detail::run_job(c, p, job, detail::isolated(c))).dump();
       } catch (const std::exception& e) {
         answer = e.what();
         failed = true;
@@ -213,7 +213,7 @@ class LocalLane {
       std::optional<RunRecord> rec;
       std::exception_ptr error;
       try {
-        rec = detail::run_job(c_, p_, job, c_.isolate && !c_.worker.empty());
+        rec = detail::run_job(c_, p_, job, detail::isolated(c_));
       } catch (...) {
         error = std::current_exception();
       }

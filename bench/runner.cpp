@@ -465,6 +465,8 @@ const Optimizer& Prepared::solver(const std::string& spec) {
   return *it->second;
 }
 
+bool isolated(const Config& c) { return !c.worker.empty() && (c.isolate || c.timeout_s > 0); }
+
 RunRecord run_job(const Config& c, Prepared& p, const Job& j, bool in_worker) {
   if (in_worker) return execute_in_worker(c, j);
   return execute(j.scenario, p.scenario(j.scenario), j.solver, p.solver(j.solver), j.seed, c);
@@ -578,13 +580,14 @@ int run(const Config& config, std::ostream& progress) {
   const std::vector<Job>& jobs = s.jobs;
   const int n = std::max(1, std::min<int>(c.jobs > 0 ? c.jobs : hardware_threads(),
                                           static_cast<int>(std::max<size_t>(1, jobs.size()))));
-  // In a worker process: every run with --isolate; else, when runs go in
-  // parallel, those of solvers that are not thread-safe (Ipopt's MUMPS), so
-  // that they need not wait for each other.
+  // In a worker process: every run with --isolate or --timeout (only a
+  // process can be stopped); else, when runs go in parallel, those of
+  // solvers that are not thread-safe (Ipopt's MUMPS), so that they need not
+  // wait for each other.
   std::vector<bool> exclusive, in_worker;
   for (const Job& j : jobs) {
     const bool unsafe = s.p.solver(j.solver).thread_safety() == ThreadSafety::none;
-    const bool w = !c.worker.empty() && (c.isolate || (unsafe && n > 1));
+    const bool w = detail::isolated(c) || (!c.worker.empty() && unsafe && n > 1);
     in_worker.push_back(w);
     exclusive.push_back(unsafe && !w);
   }

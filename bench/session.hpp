@@ -37,6 +37,10 @@ struct Prepared {
   const Optimizer& solver(const std::string& spec);   // made on first use
 };
 
+// Whether every run goes in a worker process: with --isolate, or a
+// --timeout (only a process can be stopped), when there is a worker.
+bool isolated(const Config& c);
+
 // A run's record: in this process, or in a worker process
 // (`c.worker bench-worker ...`) when `in_worker`, where a signal or the
 // timeout loses the run only (status "crashed: ..." / "timeout: ...").

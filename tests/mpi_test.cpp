@@ -247,6 +247,28 @@ TEST(MpiBench, KilledRankThenResume) {
   EXPECT_EQ(records(serial), all);
 }
 
+// A run that would go on for minutes (a GA with a budget of 10^7) under
+// --timeout 1: each rank runs it in a worker process and kills it at the
+// timeout; the runs are recorded as timeout, no rank is lost, rank 0 does not
+// wait, the exit status says runs were lost.
+TEST(MpiBench, TimeoutKillsTheRunNotTheRank) {
+  const fs::path dir = fresh("timeout");
+  const fs::path out = dir / "bench";
+  fs::create_directories(dir);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Child c = start(bench(mpirun(3), out,
+                              {"--scenarios", "paper-free", "--solvers", "ga", "--seeds", "3",
+                               "--budget", "10000000", "--timeout", "1"}),
+                        dir / "log");
+  EXPECT_EQ(finish(c), 3) << slurp(c.err);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60);
+  const auto all = records(out);
+  ASSERT_EQ(all.size(), 3u);
+  for (const auto& [k, r] : all) EXPECT_EQ(r["status"], "timeout: killed after 1.0 s");
+  EXPECT_FALSE(fs::exists(out / "events.jsonl"));
+  EXPECT_NE(slurp(out / "summary.md").find("3 runs have no result"), std::string::npos);
+}
+
 // A rank that hangs (SIGSTOP) or, under mpirun --enable-recovery, dies: the
 // other ranks go on, rank 0 gives it up after --rank-timeout, its run is
 // re-queued once and done by another rank; the bench completes (status 0:

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "bench/bench.hpp"
 #include "ga/ga.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/robot.hpp"
@@ -127,6 +128,22 @@ void BM_NewtonEuler3(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_NewtonEuler3);
+
+// What rank 0 of an MPI bench does with each record that arrives
+// (bench/mpi.cpp): parse the JSON line, make the record, write it again as a
+// runs.jsonl line. The record: ga on paper-obstacle, seed 1, budget 3000.
+void BM_RecordIngest(benchmark::State& st) {
+  bench::Config c;
+  c.budget = 3000;
+  const std::string line = bench::to_json(bench::execute_job(c, "paper-obstacle", "ga", 1)).dump();
+  for (auto _ : st) {
+    const std::string again = bench::to_json(bench::run_from_json(nlohmann::json::parse(line))).dump();
+    benchmark::DoNotOptimize(again.data());
+  }
+  st.counters["bytes"] = static_cast<double>(line.size());
+  st.SetBytesProcessed(static_cast<int64_t>(st.iterations() * line.size()));
+}
+BENCHMARK(BM_RecordIngest);
 
 }  // namespace
 
