@@ -321,6 +321,14 @@ int cmd_paper(const PaperArgs& a) {
 // preset list of solvers), --problem-suite (a suite of problem instances,
 // problem/suite.hpp), --ref.
 // This program's own file, for the bench's worker processes.
+// An error of the command line or the command: printed once, by rank 0
+// when started under mpirun (every rank parses the same command line).
+void report_error(const std::string& what) {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+    if (const char* r = std::getenv(v); r && std::string(r) != "0") return;
+  std::cerr << "armplan: error: " << what << "\n";
+}
+
 std::string self_executable() {
   std::error_code ec;
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
@@ -554,7 +562,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "armplan: error: " << e.what() << "\n";
+    report_error(e.what());
     return 2;
   }
   try {
@@ -586,10 +594,10 @@ int main(int argc, char** argv) {
     }
     if (*suite_show) return cmd_suite_show(su);
   } catch (const InputError& e) {
-    std::cerr << "armplan: error: " << e.what() << "\n";
+    report_error(e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "armplan: error: " << e.what() << "\n";
+    report_error(e.what());
     return 1;
   }
   return 0;
