@@ -13,7 +13,8 @@
 // Solvers that declare ThreadSafety::none (Ipopt and the chains that use it)
 // run in worker processes when runs go in parallel (Config::worker), else
 // one at a time: a worker takes the next job it may start, so the others go
-// on with thread-safe jobs meanwhile.
+// on with thread-safe jobs meanwhile. Under mpirun the ranks of an MPI job
+// share the runs instead of threads (bench/mpi.cpp, docs/scale-out.md).
 //
 // The parts: records (runs.jsonl and config.json, read and written by the
 // same code: bench/records.cpp), aggregates (pure functions from runs to
