@@ -321,8 +321,8 @@ int cmd_paper(const PaperArgs& a) {
 // preset list of solvers), --problem-suite (a suite of problem instances,
 // problem/suite.hpp), --ref.
 // This program's own file, for the bench's worker processes.
-// An error of the command line or the command: printed once, by rank 0
-// when started under mpirun (every rank parses the same command line).
+// An error of the command line or the input: printed once, by rank 0 when
+// started under mpirun (every rank parses the same command line).
 void report_error(const std::string& what) {
   for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
     if (const char* r = std::getenv(v); r && std::string(r) != "0") return;
@@ -597,7 +597,8 @@ int main(int argc, char** argv) {
     report_error(e.what());
     return 2;
   } catch (const std::exception& e) {
-    report_error(e.what());
+    // Not an error of the input: every rank says its own.
+    std::cerr << "armplan: error: " << e.what() << "\n";
     return 1;
   }
   return 0;

@@ -140,22 +140,34 @@ int serve(const Config& c) {
     const nlohmann::json msg = nlohmann::json::parse(text);
     const Job job{msg.at("scenario"), msg.at("solver"), msg.at("seed").get<std::uint64_t>()};
     const long index = msg.at("i").get<long>();
-    // The run on a thread of its own; this thread beats meanwhile.
+    // The run on a thread of its own; this thread beats meanwhile and
+    // wakes the moment the run ends.
     std::string answer;
-    bool failed = false;
-    std::atomic<bool> finished{false};
+    bool failed = false, finished = false;
+    std::mutex mutex;
+    std::condition_variable cv;
     std::thread runner([&] {
+      std::string text;
+      bool error = false;
       try {
-        answer = to_json(detail::run_job(c, p, job, detail::isolated(c))).dump();
+        text = to_json(detail::run_job(c, p, job, detail::isolated(c))).dump();
       } catch (const std::exception& e) {
-        answer = e.what();
-        failed = true;
+        text = e.what();
+        error = true;
       }
+      std::lock_guard<std::mutex> lock(mutex);
+      answer = std::move(text);
+      failed = error;
       finished = true;
+      cv.notify_one();
     });
-    while (!finished) {
-      beat();
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (!cv.wait_for(lock, std::chrono::duration<double>(beat_period(c) / 4), [&] { return finished; })) {
+        lock.unlock();
+        beat();
+        lock.lock();
+      }
     }
     runner.join();
     if (failed)
