@@ -22,23 +22,31 @@ std::string num(double v) {
 }
 
 void check_positive(const std::string& where, const std::string& field,
-                    const std::vector<double>& v, size_t n) {
+                    const std::vector<double>& v, size_t n, double max, const char* unit) {
   if (v.size() != n)
     fail(where, field, "expected " + std::to_string(n) + " values (one per joint), got " +
                            std::to_string(v.size()));
   for (size_t i = 0; i < v.size(); ++i)
-    if (!(v[i] > 0) || !std::isfinite(v[i]))
+    if (!(v[i] > 0 && v[i] <= max))
       fail(where, field + "[" + std::to_string(i) + "]",
-           "must be a positive finite number, got " + num(v[i]));
+           "must be in (0, " + num(max) + "] " + unit + ", got " + num(v[i]));
 }
 
-void check_interval(const std::string& where, const std::string& field, Interval iv) {
-  if (!std::isfinite(iv.lower) || !std::isfinite(iv.upper))
-    fail(where, field, "bounds must be finite, got [" + num(iv.lower) + ", " +
-                           num(iv.upper) + "]");
+// |bound| <= max, lower <= upper.
+void check_interval(const std::string& where, const std::string& field, Interval iv, double max,
+                    const char* unit) {
+  if (!(std::abs(iv.lower) <= max) || !(std::abs(iv.upper) <= max))
+    fail(where, field, "bounds must be finite and within +-" + num(max) + " " + unit + ", got [" +
+                           num(iv.lower) + ", " + num(iv.upper) + "]");
   if (iv.lower > iv.upper)
     fail(where, field, "lower bound " + num(iv.lower) + " is greater than upper bound " +
                            num(iv.upper));
+}
+
+void check_range(const std::string& where, const std::string& field, double v, double lo,
+                 double hi, const char* unit) {
+  if (!(v >= lo && v <= hi))
+    fail(where, field, "must be in [" + num(lo) + ", " + num(hi) + "]" + unit + ", got " + num(v));
 }
 
 // Is the goal position reachable for some orientation in the redundancy bounds?
@@ -70,53 +78,72 @@ bool goal_reachable(const Scenario& s) {
 void validate(Scenario& s, const std::string& where) {
   const Robot& r = s.robot;
   const int n = r.dof();
-  if (n < 2) fail(where, "robot.lengths", "need at least 2 links, got " + std::to_string(n));
-  check_positive(where, "robot.lengths", r.lengths, n);
-  check_positive(where, "robot.masses", r.masses, n);
-  check_positive(where, "robot.torque_limits", r.torque_limits, n);
-  if (!(r.gravity >= 0) || !std::isfinite(r.gravity))
-    fail(where, "robot.gravity", "must be a finite number >= 0, got " + num(r.gravity));
-  if (s.via_points < 0 || s.via_points > 20)
-    fail(where, "via_points", "must be in 0..20, got " + std::to_string(s.via_points));
+  using namespace limits;
+  if (n < 2 || n > kMaxLinks)
+    fail(where, "robot.lengths",
+         "need 2 to " + std::to_string(kMaxLinks) + " links, got " + std::to_string(n));
+  check_positive(where, "robot.lengths", r.lengths, n, kMaxLength, "m");
+  check_positive(where, "robot.masses", r.masses, n, kMaxMass, "kg");
+  check_positive(where, "robot.torque_limits", r.torque_limits, n, kMaxTorque, "N m");
+  check_range(where, "robot.gravity", r.gravity, 0, kMaxGravity, " m/s^2");
+  if (s.via_points < 0 || s.via_points > kMaxViaPoints)
+    fail(where, "via_points",
+         "must be in 0.." + std::to_string(kMaxViaPoints) + ", got " + std::to_string(s.via_points));
   for (int i = 0; i < 4; ++i)
-    if (!(s.weights[i] >= 0) || !std::isfinite(s.weights[i]))
-      fail(where, "weights[" + std::to_string(i) + "]",
-           "must be a finite number >= 0, got " + num(s.weights[i]));
-  check_interval(where, "bounds.via_angle", s.via_angle);
-  check_interval(where, "bounds.via_velocity", s.via_velocity);
-  check_interval(where, "bounds.segment_time", s.segment_time);
-  check_interval(where, "bounds.final_orientation", s.redundancy);
+    check_range(where, "weights[" + std::to_string(i) + "]", s.weights[i], 0, kMaxWeight, "");
+  check_interval(where, "bounds.via_angle", s.via_angle, kMaxAngle, "rad");
+  check_interval(where, "bounds.via_velocity", s.via_velocity, kMaxVelocity, "rad/s");
+  check_interval(where, "bounds.segment_time", s.segment_time, kMaxSegmentTime, "s");
+  check_interval(where, "bounds.final_orientation", s.redundancy, kMaxAngle, "rad");
   if (!(s.segment_time.lower > 0))
     fail(where, "bounds.segment_time",
          "lower bound must be positive, got " + num(s.segment_time.lower));
-  if (s.samples_per_segment < 2)
+  if (s.samples_per_segment < 2 || s.samples_per_segment > kMaxSamples)
     fail(where, "samples_per_segment",
-         "must be at least 2, got " + std::to_string(s.samples_per_segment));
-  if (s.verify_samples_per_segment < 2)
+         "must be in 2.." + std::to_string(kMaxSamples) + ", got " + std::to_string(s.samples_per_segment));
+  if (s.verify_samples_per_segment < 2 || s.verify_samples_per_segment > kMaxVerifySamples)
     fail(where, "verification.samples_per_segment",
-         "must be at least 2, got " + std::to_string(s.verify_samples_per_segment));
-  if (!(s.torque_tolerance >= 0))
-    fail(where, "verification.torque_tolerance",
-         "must be >= 0, got " + num(s.torque_tolerance));
-  if (!std::isfinite(s.clearance_tolerance))
-    fail(where, "verification.clearance_tolerance",
-         "must be finite, got " + num(s.clearance_tolerance));
-  if (!(s.clearance_margin >= 0) || !std::isfinite(s.clearance_margin))
-    fail(where, "smooth.clearance_margin", "must be >= 0, got " + num(s.clearance_margin));
+         "must be in 2.." + std::to_string(kMaxVerifySamples) + ", got " +
+             std::to_string(s.verify_samples_per_segment));
+  // A torque tolerance of 1 would pass twice the limit; a clearance tolerance
+  // lets a path into an obstacle by that much.
+  check_range(where, "verification.torque_tolerance", s.torque_tolerance, 0, 1,
+              " (a fraction of the limit)");
+  check_range(where, "verification.clearance_tolerance", s.clearance_tolerance, 0, 1, " m");
+  check_range(where, "smooth.clearance_margin", s.clearance_margin, 0, 1, " m");
   if (!(s.torque_margin >= 0 && s.torque_margin < 1))
     fail(where, "smooth.torque_margin", "must be in [0, 1), got " + num(s.torque_margin));
-  if (!(s.smoothing > 0) || !std::isfinite(s.smoothing))
-    fail(where, "smooth.smoothing", "must be positive, got " + num(s.smoothing));
+  if (!(s.smoothing > 0 && s.smoothing <= 1))
+    fail(where, "smooth.smoothing", "must be in (0, 1], got " + num(s.smoothing));
+  if (s.obstacles.size() > static_cast<size_t>(kMaxObstacles))
+    fail(where, "obstacles",
+         "at most " + std::to_string(kMaxObstacles) + ", got " + std::to_string(s.obstacles.size()));
   for (size_t i = 0; i < s.obstacles.size(); ++i) {
     const Circle& c = s.obstacles[i];
     const std::string f = "obstacles[" + std::to_string(i) + "]";
-    if (!std::isfinite(c.x) || !std::isfinite(c.y))
-      fail(where, f + ".center", "must be finite, got [" + num(c.x) + ", " + num(c.y) + "]");
-    if (!(c.radius > 0) || !std::isfinite(c.radius))
-      fail(where, f + ".radius", "must be positive, got " + num(c.radius));
+    if (!(std::abs(c.x) <= kMaxCoordinate) || !(std::abs(c.y) <= kMaxCoordinate))
+      fail(where, f + ".center",
+           "must be within +-" + num(kMaxCoordinate) + " m, got [" + num(c.x) + ", " + num(c.y) + "]");
+    if (!(c.radius > 0 && c.radius <= kMaxCoordinate))
+      fail(where, f + ".radius", "must be in (0, " + num(kMaxCoordinate) + "] m, got " + num(c.radius));
   }
-  if (!std::isfinite(s.goal_x) || !std::isfinite(s.goal_y))
-    fail(where, "goal.position", "must be finite");
+  if (!(std::abs(s.goal_x) <= kMaxCoordinate) || !(std::abs(s.goal_y) <= kMaxCoordinate))
+    fail(where, "goal.position", "must be within +-" + num(kMaxCoordinate) + " m, got [" +
+                                     num(s.goal_x) + ", " + num(s.goal_y) + "]");
+  for (size_t i = 0; i < s.start.joints.size(); ++i)
+    if (!(std::abs(s.start.joints[i]) <= kMaxAngle))
+      fail(where, "start.joints_deg[" + std::to_string(i) + "]",
+           "must be within +-" + num(kMaxAngle * 180 / kPi) + " deg, got " +
+               num(s.start.joints[i] * 180 / kPi));
+  if (s.start.joints.empty()) {
+    if (!(std::abs(s.start.x) <= kMaxCoordinate) || !(std::abs(s.start.y) <= kMaxCoordinate))
+      fail(where, "start.position", "must be within +-" + num(kMaxCoordinate) + " m, got [" +
+                                        num(s.start.x) + ", " + num(s.start.y) + "]");
+    if (!(std::abs(s.start.orientation) <= kMaxAngle))
+      fail(where, "start.orientation_deg",
+           "must be within +-" + num(kMaxAngle * 180 / kPi) + " deg, got " +
+               num(s.start.orientation * 180 / kPi));
+  }
 
   // Start configuration.
   if (!s.start.joints.empty()) {

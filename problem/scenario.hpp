@@ -60,8 +60,29 @@ struct Scenario {
   std::vector<double> start_joints;
 };
 
-// Checks every field and resolves the start configuration; throws InputError
-// naming `where` (a file name or "built-in"), the field and the value.
+// What a scenario may ask for: every number is finite and within these, so
+// that any run is bounded in time and memory (docs/formulation.md, "Limits").
+namespace limits {
+inline constexpr int kMaxLinks = 20;
+inline constexpr int kMaxViaPoints = 20;
+inline constexpr int kMaxObstacles = 1000;
+inline constexpr int kMaxSamples = 100'000;         // samples_per_segment
+inline constexpr int kMaxVerifySamples = 1'000'000;  // verification.samples_per_segment
+inline constexpr double kMaxLength = 1000;           // m, each link
+inline constexpr double kMaxMass = 1e6;              // kg, each link
+inline constexpr double kMaxTorque = 1e9;            // N m, each torque limit
+inline constexpr double kMaxGravity = 1000;          // m/s^2 (about 100 g)
+inline constexpr double kMaxCoordinate = 1e4;        // m, positions and obstacle centres
+inline constexpr double kMaxAngle = 100;             // rad, angle bounds (about 16 turns)
+inline constexpr double kMaxVelocity = 1000;         // rad/s, via-velocity bounds
+inline constexpr double kMaxSegmentTime = 1e4;       // s, segment-time bounds
+inline constexpr double kMaxWeight = 1e6;            // each criterion weight
+inline constexpr size_t kMaxFileBytes = 1 << 20;     // a scenario file: 1 MiB
+}  // namespace limits
+
+// Checks every field against its meaning and the limits above and resolves
+// the start configuration; throws InputError naming `where` (a file name or
+// "built-in"), the field and the value.
 void validate(Scenario& s, const std::string& where);
 
 // Layout of the decision vector (paper eq. 25, generalised): via angles

@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <numbers>
 #include <random>
 
@@ -136,6 +139,68 @@ TEST(Scenario, Errors) {
   expect_error(base_yaml() + "samples_per_segment: 1\n", {"samples_per_segment", "1"});
   expect_error("name: [unclosed\n", {"malformed YAML", "line"});
   expect_error("", {"empty"});
+}
+
+// The limits of problem/scenario.hpp (docs/formulation.md, "Limits"): a
+// value past one is an error naming the field, the range and the value, at
+// load, before any run; so is a key given twice or a key that is not a
+// string. The values here are each just past its limit, or the edge cases
+// the limit exists for (1e9 samples ran for hours; 1e308 gave inf).
+TEST(Scenario, LimitsKeysAndRanges) {
+  expect_error(base_yaml() + "samples_per_segment: 100001\n",
+               {"samples_per_segment", "2..100000", "100001"});
+  expect_error(base_yaml() + "samples_per_segment: 3e9\n", {"samples_per_segment", "2..100000", "3e9"});
+  expect_error(base_yaml() + "verification:\n  samples_per_segment: 1000001\n",
+               {"verification.samples_per_segment", "2..1000000", "1000001"});
+  expect_error(base_yaml() + "via_points: 21\n", {"via_points", "0..20", "21"});
+  expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 1.0, 0.5]\n  gravity: 1e308"),
+               {"robot.gravity", "[0, 1000]", "1e+308"});
+  expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 1e7, 0.5]"),
+               {"robot.masses[1]", "(0, 1000000] kg", "10000000"});
+  expect_error(base_yaml() + "bounds:\n  segment_time: [0.1, 1e308]\n",
+               {"bounds.segment_time", "10000 s", "1e+308"});
+  expect_error(base_yaml() + "bounds:\n  via_velocity: [-1001, 1]\n",
+               {"bounds.via_velocity", "1000 rad/s", "-1001"});
+  expect_error(base_yaml() + "verification:\n  torque_tolerance: 1.5\n",
+               {"verification.torque_tolerance", "[0, 1]", "1.5"});
+  expect_error(base_yaml() + "verification:\n  clearance_tolerance: -0.1\n",
+               {"verification.clearance_tolerance", "[0, 1] m", "-0.1"});
+  expect_error(base_yaml() + "weights: [1, 2, 2, 1e7]\n", {"weights[3]", "[0, 1000000]", "10000000"});
+  std::string many = base_yaml() + "obstacles:\n";
+  for (int i = 0; i < 1001; ++i) many += "  - {center: [" + std::to_string(i) + ", 50], radius: 0.1}\n";
+  expect_error(many, {"obstacles", "at most 1000", "1001"});
+  expect_error(base_yaml() + "obstacles:\n  - {center: [1e5, 0], radius: 1}\n",
+               {"obstacles[0].center", "10000 m", "[100000, 0]"});
+  expect_error(base_yaml() + "via_points: 1\nvia_points: 2\n", {"via_points", "given twice"});
+  expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 1.0, 0.5]\n  masses: [2, 2, 1]"),
+               {"robot.masses", "given twice"});
+  expect_error(base_yaml() + "[a, b]: 1\n", {"(top level)", "a key must be a string", "a list"});
+  // The limits themselves are accepted.
+  const Scenario edge = parse_scenario_yaml(
+      base_yaml() + "samples_per_segment: 100000\nvia_points: 20\nverification:\n"
+                    "  samples_per_segment: 1000000\n  torque_tolerance: 1\n",
+      "edge.yaml");
+  EXPECT_EQ(edge.samples_per_segment, limits::kMaxSamples);
+  EXPECT_EQ(edge.via_points, limits::kMaxViaPoints);
+  EXPECT_EQ(edge.verify_samples_per_segment, limits::kMaxVerifySamples);
+}
+
+// A file over 1 MiB is refused before it is parsed (a 5-million-item list
+// took 27 s and 2.4 GB before its error).
+TEST(Scenario, LargeFileRefusedUnread) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("armplan-large-" + std::to_string(::getpid()) + ".yaml");
+  {
+    std::ofstream f(path);
+    f << base_yaml() << "description: \"" << std::string(limits::kMaxFileBytes, 'x') << "\"\n";
+  }
+  try {
+    load_scenario_file(path.string());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than 1048576 bytes"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(Scenario, MissingFileAndUnknownName) {

@@ -35,13 +35,18 @@ class Reader {
     return "nothing";
   }
 
-  // Fails on any key of `map` not in `allowed`.
+  // Fails on any key of `map` not in `allowed`, on a key given twice (YAML
+  // parsers keep the first or the last: neither is what was meant) and on a
+  // key that is not a plain string.
   void only(const YAML::Node& map, const std::string& field,
             std::initializer_list<const char*> allowed) const {
     if (!map.IsMap()) fail(field.empty() ? "(top level)" : field, "expected a map, got " + show(map));
-    std::set<std::string> ok(allowed.begin(), allowed.end());
+    std::set<std::string> ok(allowed.begin(), allowed.end()), seen;
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar())
+        fail(field.empty() ? "(top level)" : field, "a key must be a string, got " + show(kv.first));
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) fail(join(field, key), "given twice");
       if (!ok.count(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
@@ -68,10 +73,12 @@ class Reader {
     fail(field, "expected a number, got '" + s + "'");
   }
 
-  int integer(const YAML::Node& n, const std::string& field) const {
+  // A whole number in [lo, hi]: the range in the message, whatever the size.
+  int integer(const YAML::Node& n, const std::string& field, int lo, int hi) const {
     const double v = number(n, field);
-    if (v != std::floor(v) || std::abs(v) > 1e9)
-      fail(field, "expected a whole number, got " + n.Scalar());
+    if (v != std::floor(v)) fail(field, "expected a whole number, got " + n.Scalar());
+    if (!(v >= lo && v <= hi))
+      fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + n.Scalar());
     return static_cast<int>(v);
   }
 
@@ -204,11 +211,15 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
   s.goal_y = g[1];
   s.goal_elbow = rd.elbow(rd.required(goal, "goal", "elbow"), "goal.elbow");
 
-  if (root["via_points"]) s.via_points = rd.integer(root["via_points"], "via_points");
+  if (root["via_points"])
+    s.via_points = rd.integer(root["via_points"], "via_points", 0, limits::kMaxViaPoints);
   s.obstacles.clear();
   if (const YAML::Node obs = root["obstacles"]) {
     if (!obs.IsSequence() && !obs.IsNull())
       rd.fail("obstacles", "expected a list of circles, got " + Reader::show(obs));
+    if (obs.IsSequence() && obs.size() > static_cast<size_t>(limits::kMaxObstacles))
+      rd.fail("obstacles", "at most " + std::to_string(limits::kMaxObstacles) + ", got " +
+                               std::to_string(obs.size()));
     for (size_t i = 0; obs.IsSequence() && i < obs.size(); ++i) {
       const std::string f = "obstacles[" + std::to_string(i) + "]";
       rd.only(obs[i], f, {"center", "radius"});
@@ -230,12 +241,14 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
     if (b["segment_time"]) s.segment_time = rd.interval(b["segment_time"], "bounds.segment_time");
   }
   if (root["samples_per_segment"])
-    s.samples_per_segment = rd.integer(root["samples_per_segment"], "samples_per_segment");
+    s.samples_per_segment =
+        rd.integer(root["samples_per_segment"], "samples_per_segment", 2, limits::kMaxSamples);
   if (const YAML::Node v = root["verification"]) {
     rd.only(v, "verification", {"samples_per_segment", "torque_tolerance", "clearance_tolerance"});
     if (v["samples_per_segment"])
       s.verify_samples_per_segment =
-          rd.integer(v["samples_per_segment"], "verification.samples_per_segment");
+          rd.integer(v["samples_per_segment"], "verification.samples_per_segment", 2,
+                     limits::kMaxVerifySamples);
     if (v["torque_tolerance"])
       s.torque_tolerance = rd.number(v["torque_tolerance"], "verification.torque_tolerance");
     if (v["clearance_tolerance"])
@@ -257,6 +270,9 @@ Scenario load_scenario_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw InputError("scenario file '" + path + "' does not exist or is not a file");
+  if (std::filesystem::file_size(path, ec) > limits::kMaxFileBytes)
+    throw InputError("scenario file '" + path + "': larger than " +
+                     std::to_string(limits::kMaxFileBytes) + " bytes (a scenario is a few hundred)");
   std::ifstream in(path);
   if (!in) throw InputError("scenario file '" + path + "' cannot be read");
   std::stringstream ss;
