@@ -34,6 +34,19 @@ const char* to_string(Elbow e);
 template <typename T>
 void forward_kinematics(const Robot& robot, const T* q, Vec2<T>* p);
 
+// Squared distance from point c to the segment [a, b]; C1 in its arguments
+// (T: double or a Jet, whose comparisons look at the value).
+template <typename T>
+T segment_distance2(const Vec2<T>& a, const Vec2<T>& b, double cx, double cy) {
+  const T dx = b.x - a.x, dy = b.y - a.y;
+  const T len2 = dx * dx + dy * dy;
+  T u = ((cx - a.x) * dx + (cy - a.y) * dy) / len2;
+  if (u < 0.0) u = T(0.0);
+  if (u > 1.0) u = T(1.0);
+  const T px = a.x + u * dx - cx, py = a.y + u * dy - cy;
+  return px * px + py * py;
+}
+
 // Inverse dynamics by recursive Newton-Euler for point masses at the tips:
 // tau = M(q) qdd + C(q, qd) qd + G(q). Cost O(n).
 template <typename T>

@@ -73,6 +73,56 @@ bool goal_reachable(const Scenario& s) {
   return false;
 }
 
+// The first obstacle the arm at posture q passes through (distance from its
+// centre to a link below its radius), or -1.
+int obstacle_hit(const Scenario& s, const std::vector<double>& q) {
+  const int n = s.robot.dof();
+  std::vector<Vec2<double>> p(static_cast<size_t>(n));
+  forward_kinematics(s.robot, q.data(), p.data());
+  for (size_t o = 0; o < s.obstacles.size(); ++o) {
+    const Circle& c = s.obstacles[o];
+    Vec2<double> a{0.0, 0.0};
+    for (int k = 0; k < n; ++k) {
+      if (segment_distance2(a, p[k], c.x, c.y) < c.radius * c.radius) return static_cast<int>(o);
+      a = p[k];
+    }
+  }
+  return -1;
+}
+
+// A task no trajectory can do, found at load rather than after a whole run
+// to "fitness inf": an obstacle over the base, over the arm at its start
+// posture, or over every goal posture (2 and 3 links: the goal postures of
+// the orientations in bounds, scanned in 0.01 rad steps; for more links the
+// goal postures are a surface, not checked here).
+void check_possible_at_rest(const Scenario& s, const std::string& where) {
+  const Robot& r = s.robot;
+  const int n = r.dof();
+  for (size_t o = 0; o < s.obstacles.size(); ++o)
+    if (std::hypot(s.obstacles[o].x, s.obstacles[o].y) < s.obstacles[o].radius)
+      fail(where, "obstacles[" + std::to_string(o) + "]", "covers the arm's base (0, 0)");
+  if (const int o = obstacle_hit(s, s.start_joints); o >= 0)
+    fail(where, "obstacles[" + std::to_string(o) + "]",
+         "the arm at its start posture passes through it");
+  if (s.obstacles.empty() || n > 3) return;
+  const int steps = n == 2 ? 0 : std::max(1, static_cast<int>((s.redundancy.upper - s.redundancy.lower) / 0.01));
+  int reachable = 0, last = -1;
+  for (int k = 0; k <= steps; ++k) {
+    const double phi = s.redundancy.lower + (s.redundancy.upper - s.redundancy.lower) * k / std::max(1, steps);
+    std::vector<double> q(static_cast<size_t>(n));
+    const double red[1] = {phi};
+    if (std::abs(posture_from_task(r, s.goal_x, s.goal_y, red, s.goal_elbow, q.data())) > 1.0 + 1e-12)
+      continue;
+    ++reachable;
+    last = obstacle_hit(s, q);
+    if (last < 0) return;  // a goal posture clear of every obstacle
+  }
+  if (reachable > 0)
+    fail(where, "obstacles",
+         n == 2 ? "the arm at its goal posture passes through obstacles[" + std::to_string(last) + "]"
+                : "every goal posture (final orientation in bounds) passes through an obstacle");
+}
+
 }  // namespace
 
 void validate(Scenario& s, const std::string& where) {
@@ -175,6 +225,7 @@ void validate(Scenario& s, const std::string& where) {
        << ") is out of reach for every orientation in bounds";
     fail(where, "goal.position", os.str());
   }
+  check_possible_at_rest(s, where);
 }
 
 Layout layout_of(const Scenario& s) { return Layout{s.robot.dof(), s.via_points}; }

@@ -47,18 +47,6 @@ void for_each_sample(const Trajectory<T>& traj, int per_segment, Fn&& fn) {
   }
 }
 
-// Squared distance from point c to the segment [a, b]; C1 in its arguments.
-template <typename T>
-T segment_distance2(const Vec2<T>& a, const Vec2<T>& b, double cx, double cy) {
-  const T dx = b.x - a.x, dy = b.y - a.y;
-  const T len2 = dx * dx + dy * dy;
-  T u = ((cx - a.x) * dx + (cy - a.y) * dy) / len2;
-  if (value_of(u) < 0.0) u = T(0.0);
-  if (value_of(u) > 1.0) u = T(1.0);
-  const T px = a.x + u * dx - cx, py = a.y + u * dy - cy;
-  return px * px + py * py;
-}
-
 // The state of the arm at one sample.
 template <typename T>
 struct SampleState {

@@ -107,16 +107,35 @@ TEST(Criteria, ClearanceAndCollision) {
     EXPECT_FALSE(p.criteria(&T).collision);
   }
   {
-    // An obstacle 0.1 m below link 1's start position: collision, f = +inf,
-    // clearance 0.1 - 0.2 = -0.1.
-    const TrajectoryProblem p(quarter_turn({{0.5, -0.1, 0.2}}));
+    // An obstacle of radius 0.1 on the 45-degree line, 0.42 sqrt(2) m out:
+    // clear of the arm at the start (link 1 along x) and at the goal (link 1
+    // along y), crossed by link 1 halfway: collision, f = +inf. Link 1 at
+    // angle theta passes the centre at r_c |sin(theta - pi/4)|; on the
+    // verification grid (u = j / 1999, theta = pi/2 s(u)) the least of these
+    // minus the radius is the clearance (link 2 stays farther).
+    const double rc = 0.42 * std::sqrt(2.0);
+    const TrajectoryProblem p(quarter_turn({{0.42, 0.42, 0.1}}));
     const Criteria c = p.criteria(&T);
     EXPECT_TRUE(c.collision);
     EXPECT_TRUE(std::isinf(c.fitness));
     EXPECT_TRUE(std::isfinite(c.f_f));
+    double closest = INFINITY;
+    for (int j = 0; j < 2000; ++j)
+      closest = std::min(closest, rc * std::abs(std::sin(kPi / 2 * s_of(j / 1999.0) - kPi / 4)));
     const Verification v = p.verify(&T);
-    EXPECT_NEAR(v.min_clearance, -0.1, 1e-12);
+    EXPECT_NEAR(v.min_clearance, closest - 0.1, 1e-12);
+    EXPECT_LT(v.min_clearance, -0.09);
     EXPECT_FALSE(v.feasible);
+  }
+  // The same obstacle where the arm is at rest is an error at load: over the
+  // start posture (0.1 m below link 1), over the base, over the goal posture.
+  for (const Circle& o : {Circle{0.5, -0.1, 0.2}, Circle{0.1, 0.0, 0.3}, Circle{-0.5, 1.0, 0.1}}) {
+    try {
+      quarter_turn({o});
+      ADD_FAILURE() << "no error for the obstacle at (" << o.x << ", " << o.y << ")";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("obstacles"), std::string::npos) << e.what();
+    }
   }
 }
 

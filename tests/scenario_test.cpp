@@ -175,6 +175,14 @@ TEST(Scenario, LimitsKeysAndRanges) {
   expect_error(edit("masses: [1.0, 1.0, 0.5]", "masses: [1.0, 1.0, 0.5]\n  masses: [2, 2, 1]"),
                {"robot.masses", "given twice"});
   expect_error(base_yaml() + "[a, b]: 1\n", {"(top level)", "a key must be a string", "a list"});
+  // Impossible at rest: an obstacle over the base, over the arm at its start
+  // posture (on its end effector), over every goal posture (on the goal).
+  expect_error(base_yaml() + "obstacles:\n  - {center: [0.05, 0], radius: 0.2}\n",
+               {"obstacles[0]", "covers the arm's base"});
+  expect_error(base_yaml() + "obstacles:\n  - {center: [0, 2.3], radius: 0.05}\n",
+               {"obstacles[0]", "start posture passes through it"});
+  expect_error(base_yaml() + "obstacles:\n  - {center: [-2, 0], radius: 0.05}\n",
+               {"obstacles", "every goal posture"});
   // The limits themselves are accepted.
   const Scenario edge = parse_scenario_yaml(
       base_yaml() + "samples_per_segment: 100000\nvia_points: 20\nverification:\n"
