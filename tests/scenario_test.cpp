@@ -193,6 +193,32 @@ TEST(Scenario, LimitsKeysAndRanges) {
   EXPECT_EQ(edge.verify_samples_per_segment, limits::kMaxVerifySamples);
 }
 
+// Error lines quote at most 80 bytes of a value, control bytes escaped;
+// texts must be UTF-8 without control characters (they reach terminals,
+// JSON and file names).
+TEST(Scenario, ValuesQuotedSafely) {
+  EXPECT_EQ(quote_value("ab"), "'ab'");
+  EXPECT_EQ(quote_value("a\nb\tc\\d\x1b[2J\x7f"), "'a\\nb\\tc\\\\d\\x1b[2J\\x7f'");
+  EXPECT_EQ(quote_value(std::string(100, 'x')), "'" + std::string(80, 'x') + "'... (100 bytes)");
+  EXPECT_TRUE(valid_utf8("plain, \xc3\xa9t\xc3\xa9, \xe2\x82\xac, \xf0\x9f\x98\x80"));
+  for (const char* bad : {"\xff", "a\xc3", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\x80"})
+    EXPECT_FALSE(valid_utf8(bad)) << quote_value(bad);
+  const std::string digits(100000, '9');
+  try {
+    parse_scenario_yaml(edit("orientation_deg: 80", "orientation_deg: " + digits), "bad.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_LT(m.size(), 250u) << m.substr(0, 300);
+    const std::string quoted = quote_value(digits);  // (checked above against a hand-made value)
+    EXPECT_EQ(quoted.size(), 82u + std::string("... (100000 bytes)").size());
+    EXPECT_NE(m.find(quoted), std::string::npos);
+  }
+  expect_error(edit("name: t", "name: \"a\\e[2Jb\""), {"name", "control characters", "'a\\x1b[2Jb'"});
+  expect_error(edit("name: t", "name: \"a\xff\""), {"name", "not valid UTF-8"});
+  EXPECT_NO_THROW(parse_scenario_yaml(base_yaml() + "description: \"two\\nlines\"\n", "ok.yaml"));
+}
+
 // A file over 1 MiB is refused before it is parsed (a 5-million-item list
 // took 27 s and 2.4 GB before its error).
 TEST(Scenario, LargeFileRefusedUnread) {

@@ -29,7 +29,7 @@ class Reader {
   }
 
   static std::string show(const YAML::Node& n) {
-    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsScalar()) return quote_value(n.Scalar());
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a map";
     return "nothing";
@@ -46,13 +46,19 @@ class Reader {
       if (!kv.first.IsScalar())
         fail(field.empty() ? "(top level)" : field, "a key must be a string, got " + show(kv.first));
       const std::string key = kv.first.Scalar();
-      if (!seen.insert(key).second) fail(join(field, key), "given twice");
+      if (!seen.insert(key).second) fail(join(field, key_text(key)), "given twice");
       if (!ok.count(key)) {
         std::string list;
         for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(join(field, key), "unknown field (expected one of: " + list + ")");
+        fail(join(field, key_text(key)), "unknown field (expected one of: " + list + ")");
       }
     }
+  }
+
+  // A key as a field name: itself when short and printable, else quoted.
+  static std::string key_text(const std::string& key) {
+    const std::string q = quote_value(key);
+    return q == "'" + key + "'" ? key : q;
   }
 
   static std::string join(const std::string& a, const std::string& b) {
@@ -70,20 +76,31 @@ class Reader {
     if (!n.IsScalar()) fail(field, "expected a number, got " + show(n));
     const std::string s = n.Scalar();
     if (auto v = parse_number(s)) return *v;
-    fail(field, "expected a number, got '" + s + "'");
+    fail(field, "expected a number, got " + quote_value(s));
   }
 
   // A whole number in [lo, hi]: the range in the message, whatever the size.
   int integer(const YAML::Node& n, const std::string& field, int lo, int hi) const {
     const double v = number(n, field);
-    if (v != std::floor(v)) fail(field, "expected a whole number, got " + n.Scalar());
+    if (v != std::floor(v)) fail(field, "expected a whole number, got " + quote_value(n.Scalar()));
     if (!(v >= lo && v <= hi))
-      fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + n.Scalar());
+      fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                      quote_value(n.Scalar()));
     return static_cast<int>(v);
   }
 
-  std::string text(const YAML::Node& n, const std::string& field) const {
+  std::string text(const YAML::Node& n, const std::string& field, bool multiline = false) const {
     if (!n.IsScalar()) fail(field, "expected a string, got " + show(n));
+    if (!valid_utf8(n.Scalar())) fail(field, "not valid UTF-8: " + quote_value(n.Scalar()));
+    if (n.Scalar().size() > 4096)
+      fail(field, "at most 4096 bytes, got " + std::to_string(n.Scalar().size()));
+    // Control bytes would reach terminals and file names raw; a line break
+    // only where a text may have several lines.
+    for (const char ch : n.Scalar()) {
+      const unsigned char c = static_cast<unsigned char>(ch);
+      if ((c < 0x20 || c == 0x7f) && !(multiline && (c == '\n' || c == '\t')))
+        fail(field, "control characters are not allowed, got " + quote_value(n.Scalar()));
+    }
     return n.Scalar();
   }
 
@@ -107,8 +124,8 @@ class Reader {
     const std::string s = text(n, field);
     if (s == "positive") return Elbow::positive;
     if (s == "negative") return Elbow::negative;
-    fail(field, "expected 'positive' or 'negative' (the sign of the elbow angle q2), got '" +
-                    s + "'");
+    fail(field, "expected 'positive' or 'negative' (the sign of the elbow angle q2), got " +
+                    quote_value(s));
   }
 
   Interval interval(const YAML::Node& n, const std::string& field) const {
@@ -173,7 +190,7 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
   Scenario s = *builtin_scenario("paper-free");  // defaults of formulation.md
   s.description.clear();
   s.name = rd.text(rd.required(root, "", "name"), "name");
-  if (root["description"]) s.description = rd.text(root["description"], "description");
+  if (root["description"]) s.description = rd.text(root["description"], "description", true);
 
   const YAML::Node robot = rd.required(root, "", "robot");
   rd.only(robot, "robot", {"lengths", "masses", "torque_limits", "gravity"});
