@@ -14,33 +14,6 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A value as an error line quotes it: in single quotes, control bytes and
-// backslashes escaped (\n, \t, \xHH), at most `max` bytes of it, and when
-// longer "... (N bytes)" after the quote, so that a 10 MB value or a raw
-// escape sequence cannot flood or drive the terminal.
-inline std::string quote_value(std::string_view v, size_t max = 80) {
-  std::string out = "'";
-  for (size_t i = 0; i < v.size() && i < max; ++i) {
-    const unsigned char c = static_cast<unsigned char>(v[i]);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\\') {
-      out += "\\\\";
-    } else if (c < 0x20 || c == 0x7f) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", c);
-      out += hex;
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  out += "'";
-  if (v.size() > max) out += "... (" + std::to_string(v.size()) + " bytes)";
-  return out;
-}
-
 // Whether a text is well-formed UTF-8 (what JSON output needs): no stray
 // continuation byte, no overlong form, no surrogate, nothing past U+10FFFF.
 inline bool valid_utf8(std::string_view s) {
@@ -66,6 +39,35 @@ inline bool valid_utf8(std::string_view s) {
     }
   }
   return true;
+}
+
+// A value as an error line quotes it: in single quotes, control bytes and
+// backslashes escaped (\n, \t, \xHH; every byte >= 0x80 too when the value
+// is not UTF-8, so that the line is), at most `max` bytes of it, and when
+// longer "... (N bytes)" after the quote, so that a 10 MB value or a raw
+// escape sequence cannot flood or drive the terminal.
+inline std::string quote_value(std::string_view v, size_t max = 80) {
+  std::string out = "'";
+  const bool utf8 = valid_utf8(v);
+  for (size_t i = 0; i < v.size() && i < max; ++i) {
+    const unsigned char c = static_cast<unsigned char>(v[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\\') {
+      out += "\\\\";
+    } else if (c < 0x20 || c == 0x7f || (c >= 0x80 && !utf8)) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  out += "'";
+  if (v.size() > max) out += "... (" + std::to_string(v.size()) + " bytes)";
+  return out;
 }
 
 }  // namespace armplan

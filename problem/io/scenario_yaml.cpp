@@ -76,7 +76,7 @@ class Reader {
     if (!n.IsScalar()) fail(field, "expected a number, got " + show(n));
     const std::string s = n.Scalar();
     if (auto v = parse_number(s)) return *v;
-    fail(field, "expected a number, got " + quote_value(s));
+    fail(field, "expected a finite number, got " + quote_value(s));
   }
 
   // A whole number in [lo, hi]: the range in the message, whatever the size.

@@ -1,0 +1,1 @@
+# expect 2: armplan: error: {file}: the file is empty

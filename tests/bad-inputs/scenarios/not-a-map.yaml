@@ -1,0 +1,3 @@
+# expect 2: armplan: error: {file}: field '(top level)': expected a map, got a list
+- just
+- a list
