@@ -1,5 +1,6 @@
 #include "app/report.hpp"
 
+#include "problem/files.hpp"
 #include "problem/input_error.hpp"
 #include "problem/numbers.hpp"
 
@@ -273,10 +274,14 @@ OutputDir::OutputDir(const std::filesystem::path& dir) : dir_(dir) {
 
 void OutputDir::stage(const std::string& name, const std::string& content) {
   const std::filesystem::path tmp = dir_ / ("." + name + ".tmp");
-  std::ofstream f(tmp, std::ios::binary);
-  f << content;
-  f.close();
-  if (!f) throw InputError("--out '" + dir_.string() + "': cannot write " + name);
+  try {
+    write_file_synced(tmp, content);  // a full disk shows here
+  } catch (const std::system_error& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError("--out '" + dir_.string() + "': cannot write " + name + " (" +
+                     e.code().message() + ")");
+  }
   staged_.push_back(name);
 }
 
@@ -284,6 +289,7 @@ void OutputDir::commit() {
   for (const std::string& name : staged_)
     std::filesystem::rename(dir_ / ("." + name + ".tmp"), dir_ / name);
   staged_.clear();
+  sync_folder(dir_);
   committed_ = true;
 }
 

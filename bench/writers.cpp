@@ -10,6 +10,7 @@
 #include "bench/json.hpp"
 #include "bench/tables.hpp"
 #include "bench/writers.hpp"
+#include "problem/files.hpp"
 #include "problem/scenario.hpp"
 
 namespace armplan::bench {
@@ -31,22 +32,21 @@ std::string file_tag(const std::string& text) {
 
 void write_atomic(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
-  bool ok = false;
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (f) {
-      f << text;
-      f.flush();
-      f.close();  // a full disk shows at the flush or the close, not at <<
-      ok = !f.fail();
-    }
-  }
-  if (!ok) {
+  try {
+    write_file_synced(tmp, text);  // a full disk shows here
+  } catch (const std::system_error& e) {
     std::error_code ec;
     fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + path.string() + " (disk full, or not writable?)");
+    throw std::runtime_error("cannot write " + path.string() + " (" + e.code().message() + ")");
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + path.string() + " (renaming its temporary: " +
+                             ec.message() + ")");
+  }
+  sync_folder(path.parent_path());
 }
 
 namespace {

@@ -2,6 +2,7 @@
 # its evaluation log and the strict number parser.
 add_library(armplan_problem
   numbers.cpp
+  files.cpp
   problem.cpp
   evaluation_log.cpp
   robot.cpp

@@ -818,4 +818,17 @@ TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
               std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "blocked.txt"));
+  // A full disk (the temporary is /dev/full, whose writes fail with ENOSPC):
+  // the error says so, nothing is renamed into place, the temporary is gone.
+  fs::create_symlink("/dev/full", dir / "full.txt.tmp");
+  try {
+    write_atomic(dir / "full.txt", "text");
+    ADD_FAILURE() << "a write to a full disk did not fail";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write " + (dir / "full.txt").string() +
+                                         " (No space left on device)"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "full.txt"));
+  EXPECT_FALSE(fs::is_symlink(dir / "full.txt.tmp"));
 }

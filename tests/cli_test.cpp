@@ -365,6 +365,21 @@ TEST(Cli, VerifyRecomputesEveryField) {
   EXPECT_NE(r.err.find("field 'verification.min_clearance': missing"), std::string::npos) << r.err;
 }
 
+// A full disk under solve (its first file's temporary is /dev/full): one
+// error line naming the file and the reason, exit 2, nothing on stdout, no
+// file renamed into place and no temporary left.
+TEST(Cli, SolveOnAFullDisk) {
+  const fs::path out = fresh("full");
+  fs::create_directories(out);
+  fs::create_symlink("/dev/full", out / ".solution.json.tmp");
+  const CmdRun r = run_armplan("solve --scenario paper-free --solver random --budget 5 --out " + out.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "armplan: error: --out '" + out.string() +
+                       "': cannot write solution.json (No space left on device)\n");
+  EXPECT_EQ(r.out, "");
+  EXPECT_TRUE(fs::is_empty(out)) << "left in " << out;
+}
+
 // The catalogue of bad inputs (tests/bad-inputs/README.md): every case gives
 // exactly its one line, its exit status, nothing on stdout and no output.
 namespace {

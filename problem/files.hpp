@@ -1,0 +1,20 @@
+// Writing files so that what armplan reports written is on the disk: every
+// write checked (a full disk fails the write, not a later read), the file
+// fsync'ed before it is renamed into place, the folder after the rename.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace armplan {
+
+// Writes `text` to `path` (created or truncated), then fsync: on return the
+// bytes are on the disk. Throws std::system_error (errno's code; what() is
+// "PATH: REASON").
+void write_file_synced(const std::filesystem::path& path, std::string_view text);
+
+// fsync of a folder: a rename or a new file in it survives a crash. Errors
+// are ignored (some file systems cannot sync a folder; the data is synced).
+void sync_folder(const std::filesystem::path& dir);
+
+}  // namespace armplan
