@@ -11,7 +11,6 @@
 // byte for byte what a serial bench writes.
 #include <mpi.h>
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
@@ -191,10 +190,6 @@ class LocalLane {
     }
     cv_.notify_all();
     thread_.join();
-  }
-  bool idle() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return !job_ && !result_ && !error_;
   }
   void start(size_t index, const Job& job) {
     {
