@@ -3,6 +3,10 @@
 #   scripts/run.sh main   install what is missing, build, run the paper's case study
 #   scripts/run.sh test   install what is missing, build, run the whole test suite
 #   scripts/run.sh build  install what is missing, build
+#   scripts/run.sh tsan   install what is missing, build armplan with ThreadSanitizer
+#                         (build-tsan/) and run a parallel bench of thread-using
+#                         solvers (GA, Ceres, Ipopt in worker processes, NLopt,
+#                         pagmo): any data race fails it
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -45,8 +49,22 @@ case "${1:-}" in
     install
     build
     ;;
+  tsan)
+    install
+    cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF >/dev/null
+    cmake --build build-tsan -j"$(nproc)" --target armplan
+    out=$(mktemp -d)
+    # A report makes the process (or the worker process, and with it the
+    # bench) exit non-zero (TSan's exitcode 66).
+    TSAN_OPTIONS="halt_on_error=0 history_size=2" build-tsan/bin/armplan bench \
+      --scenarios paper-free,paper-obstacle --solvers "ga,ceres:lbfgs,ipopt,ga>ipopt,nlopt:LD_SLSQP,pagmo:sade" \
+      --seeds 2 --budget 600 --jobs 2 --out "$out/bench" >/dev/null
+    rm -rf "$out"
+    echo "tsan: the parallel bench ran without a ThreadSanitizer report"
+    ;;
   *)
-    echo "usage: scripts/run.sh main|test|build" >&2
+    echo "usage: scripts/run.sh main|test|build|tsan" >&2
     exit 2
     ;;
 esac
