@@ -126,6 +126,7 @@ void check_possible_at_rest(const Scenario& s, const std::string& where) {
 }  // namespace
 
 void validate(Scenario& s, const std::string& where) {
+  s.validated = false;
   const Robot& r = s.robot;
   const int n = r.dof();
   using namespace limits;
@@ -226,6 +227,7 @@ void validate(Scenario& s, const std::string& where) {
     fail(where, "goal.position", os.str());
   }
   check_possible_at_rest(s, where);
+  s.validated = true;
 }
 
 Layout layout_of(const Scenario& s) { return Layout{s.robot.dof(), s.via_points}; }

@@ -56,8 +56,11 @@ struct Scenario {
   double torque_margin = 0.0;      // |tau| <= (1 - margin) tau_max
   double smoothing = 1e-4;         // |d| ~ sqrt(d^2 + s^2) - s
 
-  // Derived by validate(): the start configuration in joint space.
+  // Derived by validate(): the start configuration in joint space, and
+  // whether validate() passed (a TrajectoryProblem is made only of a
+  // validated scenario; change a field after it, validate again).
   std::vector<double> start_joints;
+  bool validated = false;
 };
 
 // What a scenario may ask for: every number is finite and within these, so

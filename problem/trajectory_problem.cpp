@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "problem/scalar.hpp"
 
@@ -98,8 +99,19 @@ void for_each_link_obstacle(const std::vector<Circle>& obstacles, const std::vec
 
 }  // namespace
 
+namespace {
+// A problem is made only of a scenario validate() passed: one that skipped it
+// has no start configuration (Trajectory would read past an empty vector).
+Scenario checked(Scenario s) {
+  if (!s.validated)
+    throw std::invalid_argument("TrajectoryProblem: scenario '" + s.name +
+                                "' was not validated (call validate() after changing it)");
+  return s;
+}
+}  // namespace
+
 TrajectoryProblem::TrajectoryProblem(Scenario scenario)
-    : scenario_(std::move(scenario)),
+    : scenario_(checked(std::move(scenario))),
       layout_(layout_of(scenario_)),
       lower_(lower_bounds(scenario_)),
       upper_(upper_bounds(scenario_)) {}

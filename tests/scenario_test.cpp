@@ -237,6 +237,23 @@ TEST(Scenario, LargeFileRefusedUnread) {
   std::filesystem::remove(path);
 }
 
+// A scenario that skipped validate() has no start configuration; making a
+// problem of it is an error, not a read past an empty vector (it was a
+// SEGV). After validate() the same scenario makes its problem.
+TEST(Scenario, ProblemOnlyOfAValidatedScenario) {
+  Scenario s = *builtin_scenario("paper-free");
+  s.validated = false;
+  s.start_joints.clear();
+  EXPECT_THROW(TrajectoryProblem{s}, std::invalid_argument);
+  validate(s, "test");
+  ASSERT_EQ(s.start_joints.size(), 3u);
+  EXPECT_EQ(TrajectoryProblem(s).dimension(), 9);
+  // A failed validation leaves it unvalidated.
+  s.robot.gravity = -1;
+  EXPECT_THROW(validate(s, "test"), InputError);
+  EXPECT_THROW(TrajectoryProblem{s}, std::invalid_argument);
+}
+
 TEST(Scenario, MissingFileAndUnknownName) {
   EXPECT_THROW(load_scenario_file("/nonexistent/x.yaml"), InputError);
   try {
