@@ -5,6 +5,8 @@
 // in closed form); the YAML route gives the same problem bit for bit.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cmath>
 #include <map>
 #include <numbers>
@@ -167,6 +169,28 @@ TEST(Suite, YamlRouteIsTheSameProblem) {
     const double f1 = p1.criteria(x.data()).f_f, f2 = p2.criteria(x.data()).f_f;
     EXPECT_EQ(f1, f2) << id;
     EXPECT_NEAR(p3.criteria(x.data()).f_f, f1, 1e-12 * std::abs(f1)) << id;
+  }
+}
+
+// What armplan writes it reads back: every instance of the suite and every
+// shipped scenario file, written as YAML and read again, is the same
+// scenario (its YAML a fixed point) and the same problem to the last bit.
+TEST(Suite, EveryInstanceAndFileRoundTrips) {
+  std::vector<std::string> names;
+  for (const SuiteEntry& e : suite_entries("armplan-v1")) names.push_back(e.id);
+  for (const auto& f : std::filesystem::directory_iterator(std::string(ARMPLAN_SOURCE_DIR) + "/scenarios"))
+    names.push_back(f.path().string());
+  ASSERT_EQ(names.size(), 85u);
+  for (const std::string& name : names) {
+    const Scenario s = resolve_scenario(name);
+    const std::string yaml = scenario_to_yaml(s);
+    const Scenario back = parse_scenario_yaml(yaml, name + " (written back)");
+    EXPECT_EQ(scenario_to_yaml(back), yaml) << name;
+    const TrajectoryProblem p1(s), p2(back);
+    ASSERT_EQ(p1.dimension(), p2.dimension()) << name;
+    std::vector<double> x(p1.dimension());
+    for (int i = 0; i < p1.dimension(); ++i) x[i] = 0.5 * (p1.lower()[i] + p1.upper()[i]);
+    EXPECT_EQ(p1.criteria(x.data()).f_f, p2.criteria(x.data()).f_f) << name;
   }
 }
 
