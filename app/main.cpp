@@ -324,8 +324,7 @@ int cmd_paper(const PaperArgs& a) {
 // An error of the command line or the input: printed once, by rank 0 when
 // started under mpirun (every rank parses the same command line).
 void report_error(const std::string& what) {
-  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
-    if (const char* r = std::getenv(v); r && std::string(r) != "0") return;
+  if (const std::optional<int> rank = bench::launcher_rank(); rank && *rank != 0) return;
   std::cerr << "armplan: error: " << what << "\n";
 }
 

@@ -299,12 +299,11 @@ inline constexpr int kServedRank = -1;
 
 // ---- MPI (bench/mpi.cpp; bench/no_mpi.cpp when built without MPI) ----------
 
-// Whether this process was started by mpirun/srun as one of several ranks
-// (Open MPI's, MPICH's or PMIx's environment), whether or not armplan was
-// built with MPI.
-bool mpi_launched();
-// Whether this build can run a bench under MPI.
-bool mpi_available();
+// The rank a launcher (Open MPI's mpirun, MPICH's Hydra, a PMIx launcher
+// such as srun --mpi=pmix) gave this process in its environment; none when
+// not started by one. Whether or not armplan was built with MPI.
+std::optional<int> launcher_rank();
+inline bool mpi_launched() { return launcher_rank().has_value(); }
 // The bench on the ranks of MPI_COMM_WORLD: rank 0 opens the session, hands
 // out one run at a time to each rank that asks (itself included, on a
 // thread of its own), appends every record to runs.jsonl as it arrives and

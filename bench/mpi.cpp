@@ -70,13 +70,12 @@ void init_mpi() {
   // rank rank 0, all writing the same folder: checked against the launcher.
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
-    if (const char* e = std::getenv(v); e && std::atoi(e) != rank) {
-      std::cerr << "armplan: error: MPI_Comm_rank says rank " << rank << " but " << v << " is " << e
-                << ": another library's MPI stubs are linked before the MPI library (see "
-                   "app/CMakeLists.txt)\n";
-      MPI_Abort(MPI_COMM_WORLD, 1);
-    }
+  if (const std::optional<int> given = launcher_rank(); given && *given != rank) {
+    std::cerr << "armplan: error: MPI_Comm_rank says rank " << rank << " but the launcher says "
+              << *given << ": another library's MPI stubs are linked before the MPI library (see "
+                 "app/CMakeLists.txt)\n";
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
 }
 
 void send(int to, Tag tag, const std::string& text = {}) {
@@ -412,8 +411,6 @@ int lead(const Config& config, int size, std::ostream& progress) {
 }
 
 }  // namespace
-
-bool mpi_available() { return true; }
 
 int run_mpi(const Config& config, std::ostream& progress) {
   init_mpi();

@@ -6,8 +6,6 @@
 
 namespace armplan::bench {
 
-bool mpi_available() { return false; }
-
 int run_mpi(const Config&, std::ostream&) {
   throw InputError("started under mpirun, but this armplan was built without MPI "
                    "(configure with Open MPI installed, -DARMPLAN_WITH_MPI=ON)");

@@ -537,7 +537,7 @@ int close_session(Session& s, std::ostream& progress) {
   }
   write_outputs(c, s.done);
   if (s.lost > 0)
-    progress << s.lost << " runs lost to a crash or a timeout of their worker (status in runs.jsonl)\n";
+    progress << s.lost << " runs lost (crashed, timed out, or lost with their rank; status in runs.jsonl)\n";
   return s.lost;
 }
 
@@ -565,11 +565,10 @@ void Progress::show() {
 
 }  // namespace detail
 
-bool mpi_launched() {
-  // Open MPI's mpirun, MPICH's Hydra, or a PMIx launcher (srun --mpi=pmix).
-  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
-    if (std::getenv(v)) return true;
-  return false;
+std::optional<int> launcher_rank() {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
+    if (const char* e = std::getenv(v)) return std::atoi(e);
+  return std::nullopt;
 }
 
 int run(const Config& config, std::ostream& progress) {

@@ -29,7 +29,9 @@ struct Job {
   std::uint64_t seed = 0;
 };
 
-// Scenarios and solvers made once per process and shared by its runs.
+// Scenarios and solvers made once per process and shared by its runs. Made
+// on first use, so not to be called from several threads for a name not yet
+// made: the thread pool's are all made first (validate, in open_session).
 struct Prepared {
   std::map<std::string, Scenario> scenarios;
   std::map<std::string, std::unique_ptr<Optimizer>> solvers;
