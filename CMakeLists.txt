@@ -12,6 +12,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(ARMPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARMPLAN_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+# libFuzzer programs of the readers (tests/fuzz); clang only. Build every
+# target with -fsanitize=fuzzer-no-link (and the sanitizers) so that the
+# readers' code is instrumented: scripts/run.sh asan does.
+option(ARMPLAN_BUILD_FUZZERS "Build the libFuzzer targets (clang)" OFF)
+if(ARMPLAN_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ARMPLAN_BUILD_FUZZERS=ON needs clang (CXX=clang++)")
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)

@@ -93,8 +93,9 @@ int cmd_solve(const SolveArgs& a) {
   o.budget = a.budget;
   o.threads = a.threads > 0 ? a.threads : hardware_threads();
   o.polish_top = a.polish_top;
-  OutputDir out(a.out);
   const TrajectoryProblem problem(scenario);
+  solver->check_problem(problem);  // e.g. NLopt refusing the problem: before the folder
+  OutputDir out(a.out);
   const Result r = solver->minimize(problem, o);
   const nlohmann::ordered_json sol = solution_json(problem, a.scenario, a.solver, a.seed, r);
   out.stage("solution.json", sol.dump(2) + "\n");

@@ -153,11 +153,25 @@ std::string summary_text(const TrajectoryProblem& problem, const Report& rep,
 }
 
 SolutionFile load_solution(const std::string& path) {
-  std::ifstream in(path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("solution file '" + path + "' does not exist or is not a file" +
+                     (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
+  if (std::filesystem::file_size(path, ec) > kMaxSolutionBytes)
+    throw InputError("solution file '" + path + "': larger than " + std::to_string(kMaxSolutionBytes) +
+                     " bytes (a solution is a few KB)");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("solution file '" + path + "' cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError("solution file '" + path + "' cannot be read");
+  return parse_solution(ss.str(), path);
+}
+
+SolutionFile parse_solution(const std::string& text, const std::string& path) {
   SolutionFile f;
   try {
-    f.json = nlohmann::json::parse(in);
+    f.json = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw InputError("solution file '" + path + "': not valid JSON (" + e.what() + ")");
   }

@@ -34,6 +34,10 @@ struct SolutionFile {
   std::vector<double> x;
 };
 SolutionFile load_solution(const std::string& path);
+// The same from the file's text (`path` names it in messages); what the
+// solution fuzzer (tests/fuzz) drives.
+SolutionFile parse_solution(const std::string& text, const std::string& path);
+inline constexpr size_t kMaxSolutionBytes = 16 << 20;  // a solution file: 16 MiB
 
 // `armplan verify`: the file's claims against a fresh evaluation. Genes in
 // bounds; every field of the metrics and verification blocks that the file

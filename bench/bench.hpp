@@ -65,6 +65,10 @@ bool is_lost(const RunRecord& r);
 // Reads a runs.jsonl file; a truncated last line (a killed bench) is dropped
 // and reported through `dropped`.
 std::vector<RunRecord> read_runs(const std::string& path, int* dropped = nullptr);
+// The same from the file's text (`path` names it in messages); what the
+// runs fuzzer (tests/fuzz) drives.
+std::vector<RunRecord> parse_runs(const std::string& text, const std::string& path,
+                                  int* dropped = nullptr);
 
 // The cost of a smooth-form call (values; with gradient and Jacobian)
 // relative to a paper-fitness call on one instance, measured at bench start

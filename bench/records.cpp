@@ -1,6 +1,10 @@
 // runs.jsonl and config.json: written and read by the same code.
+#include <climits>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "bench/bench.hpp"
 #include "bench/json.hpp"
@@ -24,10 +28,52 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
           {"jacobian", c.jacobian}};
 }
 
+namespace {
+
+// Strict readers of a record's fields: a wrong type, a value out of range, a
+// number that overflowed to infinity (1e999 parses as inf) is an error
+// naming the field (std::runtime_error; the readers add the file and line).
+[[noreturn]] void bad(const std::string& name, const std::string& what) {
+  throw std::runtime_error(name + ": " + what);
+}
+const nlohmann::json& member(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_object()) bad(name, "not in an object");
+  const auto it = j.find(name.substr(name.rfind('.') + 1));
+  if (it == j.end()) bad(name, "missing");
+  return *it;
+}
+long whole(const nlohmann::json& j, const std::string& name, long lo = 0) {
+  if (!j.is_number_integer()) bad(name, "not a whole number");
+  if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(LONG_MAX)
+                             : j.get<long>() < lo)
+    bad(name, "out of range");
+  return j.get<long>();
+}
+double finite(const nlohmann::json& j, const std::string& name, double lo = -HUGE_VAL) {
+  if (!j.is_number()) bad(name, "not a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) bad(name, "not a finite number");
+  if (v < lo) bad(name, "out of range");
+  return v;
+}
+// null (what number_or_null writes for a non-finite value) is `null_value`.
+double finite_or(const nlohmann::json& j, const std::string& name, double null_value) {
+  return j.is_null() ? null_value : finite(j, name);
+}
+bool flag(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_boolean()) bad(name, "not true or false");
+  return j.get<bool>();
+}
+std::string text(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_string()) bad(name, "not a string");
+  return j.get<std::string>();
+}
+
+}  // namespace
+
 EvalCounts counts_from_json(const nlohmann::json& j) {
-  return {j.at("fitness").get<long>(), j.at("objective").get<long>(),
-          j.at("gradient").get<long>(), j.at("constraints").get<long>(),
-          j.at("jacobian").get<long>()};
+  auto n = [&](const char* k) { return whole(member(j, std::string("counts.") + k), std::string("counts.") + k); };
+  return {n("fitness"), n("objective"), n("gradient"), n("constraints"), n("jacobian")};
 }
 
 nlohmann::ordered_json calls_json(const CallCounts& c) {
@@ -39,8 +85,8 @@ nlohmann::ordered_json calls_json(const CallCounts& c) {
 }
 
 CallCounts calls_from_json(const nlohmann::json& j) {
-  return {j.at("fitness").get<long>(), j.at("penalized").get<long>(),
-          j.at("smooth_value").get<long>(), j.at("smooth_derivatives").get<long>()};
+  auto n = [&](const char* k) { return whole(member(j, std::string("calls.") + k), std::string("calls.") + k); };
+  return {n("fitness"), n("penalized"), n("smooth_value"), n("smooth_derivatives")};
 }
 
 namespace bench {
@@ -77,54 +123,76 @@ nlohmann::ordered_json to_json(const RunRecord& r) {
 }
 
 RunRecord run_from_json(const nlohmann::json& j) {
+  auto at = [&](const char* k) -> const nlohmann::json& { return member(j, k); };
   RunRecord r;
-  r.scenario = j.at("scenario").get<std::string>();
-  r.solver = j.at("solver").get<std::string>();
+  r.scenario = text(at("scenario"), "scenario");
+  r.solver = text(at("solver"), "solver");
   // Whole numbers only: nlohmann would truncate 1.5 to 1.
-  if (!j.at("seed").is_number_unsigned()) throw std::runtime_error("seed: not a whole number >= 0");
-  if (!j.at("budget").is_number_integer()) throw std::runtime_error("budget: not a whole number");
-  if (!j.at("evaluations").is_number_integer())
-    throw std::runtime_error("evaluations: not a whole number");
-  r.seed = j.at("seed").get<std::uint64_t>();
-  r.budget = j.at("budget").get<long>();
-  r.fitness = number_or(j.at("fitness"));
-  r.f_ot = number_or(j.at("f_ot"));
-  r.f_q = number_or(j.at("f_q"));
-  r.f_c = number_or(j.at("f_c"));
-  r.t_T = number_or(j.at("t_T"));
-  r.collision = j.at("collision").get<bool>();
-  r.feasible = j.at("feasible").get<bool>();
-  r.peak_torque_ratio = number_or(j.at("peak_torque_ratio"));
-  r.min_clearance = number_or(j.at("min_clearance"));
-  r.counts = counts_from_json(j.at("counts"));
-  if (j.contains("calls")) r.calls = calls_from_json(j.at("calls"));
-  r.evaluations = j.at("evaluations").get<long>();
-  r.wall_time_s = j.at("wall_time_s").get<double>();
-  r.cpu_time_s = j.value("cpu_time_s", 0.0);
-  r.status = j.at("status").get<std::string>();
-  for (const auto& h : j.at("history")) {
+  if (!at("seed").is_number_unsigned()) bad("seed", "not a whole number >= 0");
+  r.seed = at("seed").get<std::uint64_t>();
+  r.budget = whole(at("budget"), "budget");
+  r.fitness = finite_or(at("fitness"), "fitness", HUGE_VAL);
+  r.f_ot = finite_or(at("f_ot"), "f_ot", HUGE_VAL);
+  r.f_q = finite_or(at("f_q"), "f_q", HUGE_VAL);
+  r.f_c = finite_or(at("f_c"), "f_c", HUGE_VAL);
+  r.t_T = finite_or(at("t_T"), "t_T", HUGE_VAL);
+  r.collision = flag(at("collision"), "collision");
+  r.feasible = flag(at("feasible"), "feasible");
+  r.peak_torque_ratio = finite_or(at("peak_torque_ratio"), "peak_torque_ratio", HUGE_VAL);
+  r.min_clearance = finite_or(at("min_clearance"), "min_clearance", HUGE_VAL);
+  r.counts = counts_from_json(at("counts"));
+  if (j.contains("calls")) r.calls = calls_from_json(at("calls"));
+  r.evaluations = whole(at("evaluations"), "evaluations");
+  r.wall_time_s = finite(at("wall_time_s"), "wall_time_s", 0);
+  r.cpu_time_s = j.contains("cpu_time_s") ? finite(at("cpu_time_s"), "cpu_time_s", 0) : 0.0;
+  r.status = text(at("status"), "status");
+  const nlohmann::json& history = at("history");
+  if (!history.is_array()) bad("history", "not a list");
+  long last = 0;
+  for (size_t i = 0; i < history.size(); ++i) {
+    const nlohmann::json& h = history[i];
+    const std::string name = "history[" + std::to_string(i) + "]";
+    // [evaluations, best] (early records) or the 6 or 7 fields to_json writes.
+    if (!h.is_array() || !(h.size() == 2 || h.size() == 6 || h.size() == 7))
+      bad(name, "not a list of 2, 6 or 7 values");
     HistoryPoint p;
-    p.evaluations = h.at(0).get<long>();
-    p.best = number_or(h.at(1));
+    p.evaluations = whole(h[0], name + "[0]");
+    if (p.evaluations < last) bad(name + "[0]", "calls go back");
+    last = p.evaluations;
+    p.best = finite_or(h[1], name + "[1]", HUGE_VAL);
     if (h.size() >= 6) {
-      p.feasible = h.at(2).get<bool>();
-      p.calls.fitness = h.at(3).get<long>();
-      p.calls.smooth_value = h.at(4).get<long>();
-      p.calls.smooth_derivatives = h.at(5).get<long>();
+      p.feasible = flag(h[2], name + "[2]");
+      p.calls.fitness = whole(h[3], name + "[3]");
+      p.calls.smooth_value = whole(h[4], name + "[4]");
+      p.calls.smooth_derivatives = whole(h[5], name + "[5]");
     }
-    // Records written before the CPU stamp have no time axis.
-    p.cpu_seconds = h.size() >= 7 ? h.at(6).get<double>() : NAN;
+    // Records written before the CPU stamp have no time axis (nor has a
+    // call whose stamp is null).
+    p.cpu_seconds = h.size() >= 7 ? finite_or(h[6], name + "[6]", NAN) : NAN;
+    if (p.cpu_seconds < 0) bad(name + "[6]", "out of range");
     r.history.push_back(p);
   }
-  if (j.contains("x")) r.x = j.at("x").get<std::vector<double>>();
+  if (j.contains("x")) {
+    const nlohmann::json& x = at("x");
+    if (!x.is_array()) bad("x", "not a list");
+    for (size_t i = 0; i < x.size(); ++i) r.x.push_back(finite(x[i], "x[" + std::to_string(i) + "]"));
+  }
   return r;
 }
 
 std::vector<RunRecord> read_runs(const std::string& path, int* dropped) {
+  if (dropped) *dropped = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_runs(ss.str(), path, dropped);
+}
+
+std::vector<RunRecord> parse_runs(const std::string& text, const std::string& path, int* dropped) {
   std::vector<RunRecord> runs;
   if (dropped) *dropped = 0;
-  std::ifstream in(path);
-  if (!in) return runs;
+  std::istringstream in(text);
   std::string line;
   std::vector<std::string> lines;
   while (std::getline(in, line))

@@ -255,6 +255,11 @@ Prepared validate(const Config& c) {
   Prepared p;
   for (const std::string& s : c.scenarios) p.scenarios.emplace(s, resolve_scenario(s));
   for (const std::string& s : c.solvers) p.solvers[s] = make_solver(default_registry(), s);
+  // Every solver on every problem (a backend's own limits) before any run.
+  for (const auto& [name, scenario] : p.scenarios) {
+    const TrajectoryProblem problem(scenario);
+    for (const auto& [spec, solver] : p.solvers) solver->check_problem(problem);
+  }
   for (const auto& [name, v] : c.refs)
     if (name != "*" && !p.scenarios.count(name))
       throw InputError("--ref: scenario '" + name + "' is not among --scenarios");
@@ -384,25 +389,43 @@ CostWeights measure_cost(const Scenario& scenario) {
   return {tv / tf, td / tf};
 }
 
+// DIR/cost_weights.json: {scenario: {smooth_value, smooth_derivatives}},
+// each weight a positive finite number; an empty object if there is none.
+nlohmann::json read_cost_weights(const fs::path& path, const std::vector<std::string>& scenarios,
+                                 std::map<std::string, CostWeights>& out) {
+  nlohmann::json j = nlohmann::json::object();
+  if (!fs::exists(path)) return j;
+  std::ifstream in(path);
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw InputError(path.string() + ": expected an object of scenarios");
+  for (const std::string& s : scenarios) {
+    if (!j.contains(s)) continue;
+    double w[2];
+    const char* keys[2] = {"smooth_value", "smooth_derivatives"};
+    for (int k = 0; k < 2; ++k) {
+      const nlohmann::json& e = j[s];
+      if (!e.is_object() || !e.contains(keys[k]) || !e[keys[k]].is_number() ||
+          !(e[keys[k]].get<double>() > 0) || !std::isfinite(e[keys[k]].get<double>()))
+        throw InputError(path.string() + ": " + s + "." + keys[k] + ": expected a positive number");
+      w[k] = e[keys[k]].get<double>();
+    }
+    out[s] = {w[0], w[1]};
+  }
+  return j;
+}
+
 // The weights of every scenario: those in DIR/cost_weights.json (a resumed
 // bench keeps them), the others measured now; the file is rewritten.
 std::map<std::string, CostWeights> cost_weights(const Config& c, const Prepared& p) {
   const fs::path path = fs::path(c.out) / "cost_weights.json";
-  nlohmann::json j = nlohmann::json::object();
-  if (fs::exists(path)) {
-    std::ifstream in(path);
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const std::exception& e) {
-      throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-    }
-  }
   std::map<std::string, CostWeights> out;
+  nlohmann::json j = read_cost_weights(path, c.scenarios, out);
   for (const std::string& s : c.scenarios) {
-    if (j.contains(s)) {
-      out[s] = {j[s].at("smooth_value").get<double>(), j[s].at("smooth_derivatives").get<double>()};
-      continue;
-    }
+    if (out.count(s)) continue;
     out[s] = measure_cost(p.scenarios.at(s));
     j[s] = {{"smooth_value", out[s].smooth_value}, {"smooth_derivatives", out[s].smooth_derivatives}};
   }
@@ -414,18 +437,7 @@ std::map<std::string, CostWeights> cost_weights(const Config& c, const Prepared&
 
 Config read_bench(const std::string& dir) {
   Config c = read_config(dir);
-  const fs::path weights = fs::path(dir) / "cost_weights.json";
-  if (fs::exists(weights)) {
-    std::ifstream in(weights);
-    try {
-      const nlohmann::json j = nlohmann::json::parse(in);
-      for (const std::string& s : c.scenarios)
-        if (j.contains(s))
-          c.weights[s] = {j[s].at("smooth_value").get<double>(), j[s].at("smooth_derivatives").get<double>()};
-    } catch (const std::exception& e) {
-      throw InputError(weights.string() + ": not valid cost weights (" + e.what() + ")");
-    }
-  }
+  read_cost_weights(fs::path(dir) / "cost_weights.json", c.scenarios, c.weights);
   const fs::path refs = fs::path(dir) / "references.json";
   if (fs::exists(refs)) {
     c.references = refs.string();
@@ -509,13 +521,14 @@ std::unique_ptr<Session> open_session(const Config& config, std::ostream& progre
   }
   s->p = validate(c);
   s->done = open_folder(c, progress);
+  // runs.jsonl writable before anything else is written or said.
+  s->runs_file = (fs::path(c.out) / "runs.jsonl").string();
+  s->out.open(s->runs_file, std::ios::app);
+  if (!s->out) throw InputError(s->runs_file + ": cannot be opened for appending");
   c.weights = cost_weights(c, s->p);
   s->jobs = pending(c, s->done);
   const size_t all = static_cast<size_t>(c.seeds) * c.scenarios.size() * c.solvers.size();
   if (s->jobs.size() < all) progress << "resuming: " << all - s->jobs.size() << " runs already done\n";
-  s->runs_file = (fs::path(c.out) / "runs.jsonl").string();
-  s->out.open(s->runs_file, std::ios::app);
-  if (!s->out) throw InputError(s->runs_file + ": cannot be opened for appending");
   return s;
 }
 

@@ -102,6 +102,9 @@ class Chain final : public Optimizer {
       if (s->thread_safety() == ThreadSafety::none) return ThreadSafety::none;
     return ThreadSafety::basic;
   }
+  void check_problem(const Problem& problem) const override {
+    for (const auto& s : solvers_) s->check_problem(problem);
+  }
 
  protected:
   Outcome run(const Problem& problem, const RunContext& ctx) const override {

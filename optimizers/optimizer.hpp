@@ -116,6 +116,10 @@ class Optimizer {
   Params params() const;
 
   Result minimize(const Problem& problem, const RunOptions& options) const;
+  // Whether the solver can run on this problem at all (the backend's limits
+  // on dimension, constraints, its build); throws InputError naming the
+  // solver. `solve` and `bench` call it for every problem before any run.
+  virtual void check_problem(const Problem& problem) const {}
 
  protected:
   virtual Outcome run(const Problem& problem, const RunContext& context) const = 0;

@@ -7,6 +7,11 @@
 #                         (build-tsan/) and run a parallel bench of thread-using
 #                         solvers (GA, Ceres, Ipopt in worker processes, NLopt,
 #                         pagmo): any data race fails it
+#   scripts/run.sh asan   install what is missing (and clang), build everything with
+#                         AddressSanitizer + UndefinedBehaviorSanitizer under clang
+#                         (build-asan/), run the whole test suite in it (the CLI
+#                         tests run the sanitized armplan), then each libFuzzer
+#                         target for FUZZ_SECONDS (default 60): any report fails it
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,9 +20,13 @@ PACKAGES=(g++ cmake make pkg-config
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox chromium libopenmpi-dev openmpi-bin)
 
+# The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
+# runtimes and its OpenMP.
+ASAN_PACKAGES=(clang libclang-rt-14-dev libomp-dev)
+
 install() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "${PACKAGES[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -gt 0 ]; then
@@ -63,8 +72,69 @@ case "${1:-}" in
     rm -rf "$out"
     echo "tsan: the parallel bench ran without a ThreadSanitizer report"
     ;;
+  asan)
+    install "${ASAN_PACKAGES[@]}"
+    # Debug (assertions on, Eigen's among them) at -O1. Every target gets
+    # libFuzzer's coverage instrumentation (fuzzer-no-link) so that the
+    # fuzz targets see the readers' branches. EIGEN_MALLOC_ALREADY_ALIGNED=1:
+    # the allocator Debian's libpagmo was built with (glibc's malloc, 16-byte
+    # aligned); Eigen would otherwise switch to its hand-made aligned
+    # allocator under ASan (GCC defines __SANITIZE_ADDRESS__) and blocks
+    # allocated on one side and freed on the other would be reported in
+    # handmade_aligned_free (pagmo:cmaes, pagmo:xnes). Eigen's own assertion
+    # checks that ASan's malloc gives 16-byte aligned blocks.
+    flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+    flags+=" -fsanitize=fuzzer-no-link -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
+    CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="$flags" \
+      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DARMPLAN_BUILD_BENCH=OFF \
+      -DARMPLAN_BUILD_FUZZERS=ON >/dev/null
+    cmake --build build-asan -j"$(nproc)"
+    logs=$(mktemp -d)
+    # Every report, of a test or of an armplan a CLI test started (whose exit
+    # status may be expected to be non-zero), goes to a file in $logs: any
+    # file there fails the stage. Timing-bound tests get 5x their limits.
+    export ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=1"
+    export UBSAN_OPTIONS="log_path=$logs/ubsan:print_stacktrace=1"
+    export ARMPLAN_TEST_TIME_SCALE=5
+    status=0
+    ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(Mpi|HangOrDeath/MpiLostRank)' || status=1
+    # Open MPI's components (dlopen'ed, closed at MPI_Finalize) leak about
+    # 120 KB per process, in frames LeakSanitizer can no longer name: the MPI
+    # tests run with leak detection off, every other ASan check on.
+    ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=0" \
+      ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -R '^(Mpi|HangOrDeath/MpiLostRank)' || status=1
+    # Each fuzz target from the seeds (tests/fuzz/README.md), for a bounded time.
+    for t in scenario solution runs; do
+      corpus=$(mktemp -d)
+      case $t in
+        scenario) seeds=(scenarios tests/bad-inputs tests/fuzz/seeds/scenario); dict=tests/fuzz/scenario.dict ;;
+        solution) seeds=(tests/fuzz/seeds/solution); dict=tests/fuzz/json.dict ;;
+        runs) seeds=(tests/fuzz/seeds/runs); dict=tests/fuzz/json.dict ;;
+      esac
+      [ -d tests/fuzz/regressions/$t ] && seeds+=(tests/fuzz/regressions/$t)
+      if ! build-asan/bin/${t}_fuzz -max_total_time="${FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=4096 \
+          -dict="$dict" -artifact_prefix="$logs/$t-" -print_final_stats=1 "$corpus" "${seeds[@]}" \
+          >"$logs/fuzz-$t.out" 2>&1; then
+        tail -40 "$logs/fuzz-$t.out"
+        status=1
+      fi
+      grep -E "^stat::number_of_executed_units|^Done [0-9]+ runs" "$logs/fuzz-$t.out" | sed "s/^/fuzz $t: /"
+      rm -rf "$corpus"
+    done
+    if compgen -G "$logs/asan*" >/dev/null || compgen -G "$logs/ubsan*" >/dev/null; then
+      echo "asan: sanitizer reports:"
+      for f in "$logs"/asan* "$logs"/ubsan*; do [ -e "$f" ] && { echo "== $f"; head -40 "$f"; }; done
+      status=1
+    fi
+    if [ $status -ne 0 ]; then
+      echo "asan: FAILED (reports and inputs in $logs)"
+      exit 1
+    fi
+    rm -rf "$logs"
+    echo "asan: the test suite and the fuzz targets ran without a sanitizer report"
+    ;;
   *)
-    echo "usage: scripts/run.sh main|test|build|tsan" >&2
+    echo "usage: scripts/run.sh main|test|build|tsan|asan" >&2
     exit 2
     ;;
 esac

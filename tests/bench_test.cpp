@@ -13,6 +13,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <set>
 #include <tuple>
@@ -685,7 +686,7 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   c.out = (dir / "bench").string();
   c.worker = script.string();
   c.isolate = true;
-  c.timeout_s = 2;
+  c.timeout_s = 2 * armplan::testing_util::time_scale();  // Ipopt's seed 1 must finish within it
   c.jobs = 2;
   std::ostringstream sink;
   EXPECT_EQ(run(c, sink), 4);  // seeds 2 and 3 of both solvers
@@ -705,9 +706,11 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
       EXPECT_EQ(r.status, "crashed: signal 11 (Segmentation fault)") << r.solver;
       EXPECT_FALSE(r.feasible);
     } else {
-      EXPECT_EQ(r.status, "timeout: killed after 2.0 s") << r.solver;
-      EXPECT_GE(r.wall_time_s, 2.0);
-      EXPECT_LT(r.wall_time_s, 20.0);
+      std::ostringstream want;
+      want << "timeout: killed after " << std::fixed << std::setprecision(1) << c.timeout_s << " s";
+      EXPECT_EQ(r.status, want.str()) << r.solver;
+      EXPECT_GE(r.wall_time_s, c.timeout_s);
+      EXPECT_LT(r.wall_time_s, c.timeout_s + 18.0);
     }
   }
   // The lost runs are failures in the tables: 1 success of 3 per solver.

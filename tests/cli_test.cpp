@@ -153,7 +153,7 @@ TEST(Cli, BadInputs) {
   expect_clean_error(run_armplan("solve --out " + (file / "sub").string()), "--out", file / "sub");
   expect_clean_error(run_armplan("solve --solver \"ga>nope\" --out " + out.string()), "unknown solver 'nope'", out);
   // verify of a missing or broken file
-  expect_clean_error(run_armplan("verify /nonexistent/solution.json"), "cannot be read", out);
+  expect_clean_error(run_armplan("verify /nonexistent/solution.json"), "does not exist or is not a file", out);
   std::ofstream(yaml) << "{not json";
   expect_clean_error(run_armplan("verify " + yaml.string()), "not valid JSON", out);
 }
@@ -380,6 +380,69 @@ TEST(Cli, SolveOnAFullDisk) {
   EXPECT_TRUE(fs::is_empty(out)) << "left in " << out;
 }
 
+// Read-only outputs, as a user without write permission sees them (root
+// bypasses permissions: as root the test runs armplan as nobody through
+// setpriv, from a copy of the binary that nobody can execute). solve into a
+// read-only folder and under a read-only parent, bench into a read-only
+// folder, a resumed bench whose runs.jsonl is read-only: each one error line
+// naming the folder or file, exit 2, and nothing written or changed.
+TEST(Cli, ReadOnlyOutputs) {
+  const fs::path dir = fresh("readonly");
+  fs::create_directories(dir);
+  std::string prefix;
+  fs::path exe = ARMPLAN_EXE;
+  if (::geteuid() == 0) {
+    if (std::system("setpriv --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no setpriv";
+    fs::permissions(dir.parent_path(), fs::perms::all);  // nobody must reach dir
+    fs::permissions(dir, fs::perms::all);
+    exe = dir / "armplan";
+    fs::copy_file(ARMPLAN_EXE, exe);
+    fs::permissions(exe, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                             fs::perms::others_read | fs::perms::others_exec);
+    prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+  }
+  auto run = [&](const std::string& args) {
+    const fs::path o = dir / "stdout", e = dir / "stderr";
+    const int st = std::system((prefix + exe.string() + " " + args + " >" + o.string() + " 2>" +
+                                e.string()).c_str());
+    return CmdRun{WEXITSTATUS(st), slurp(o), slurp(e)};
+  };
+  const auto rx = fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                  fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec;
+  const fs::path ro = dir / "ro";
+  fs::create_directories(ro);
+  fs::permissions(ro, rx);
+
+  CmdRun r = run("solve --scenario paper-free --solver random --budget 5 --out " + ro.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "armplan: error: --out '" + ro.string() + "': the folder is not writable\n");
+  r = run("solve --scenario paper-free --solver random --budget 5 --out " + (ro / "new").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "armplan: error: --out '" + (ro / "new").string() +
+                       "': cannot create the folder (Permission denied)\n");
+  r = run("bench --scenarios paper-free --solvers random --seeds 1 --budget 5 --out " + ro.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "armplan: error: --out '" + ro.string() + "': the folder is not writable\n");
+  EXPECT_TRUE(fs::is_empty(ro));
+
+  // A bench, then its runs.jsonl made read-only and the bench resumed with
+  // one more seed: refused before any run, the file as it was.
+  const fs::path b = dir / "b";
+  fs::create_directories(b);
+  fs::permissions(b, fs::perms::all);
+  r = run("bench --scenarios paper-free --solvers random --seeds 1 --budget 5 --out " + (b / "x").string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path runs = b / "x" / "runs.jsonl";
+  const std::string before = slurp(runs);
+  fs::permissions(runs, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+  r = run("bench --scenarios paper-free --solvers random --seeds 2 --budget 5 --resume --out " +
+          (b / "x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "armplan: error: " + runs.string() + ": cannot be opened for appending\n");
+  EXPECT_EQ(slurp(runs), before);
+  fs::permissions(ro, fs::perms::all);
+}
+
 // The catalogue of bad inputs (tests/bad-inputs/README.md): every case gives
 // exactly its one line, its exit status, nothing on stdout and no output.
 namespace {
@@ -437,7 +500,7 @@ TEST(BadInputs, CommandCatalogue) {
     const std::string args = replace_all(trim(line.substr(a + 3, b - a - 3)), "{out}", out.string());
     const CmdRun r = run_armplan(args);
     EXPECT_EQ(r.code, code) << args;
-    EXPECT_EQ(r.err, line.substr(b + 3) + "\n") << args;
+    EXPECT_EQ(r.err, replace_all(line.substr(b + 3), "{out}", out.string()) + "\n") << args;
     EXPECT_EQ(r.out, "") << args;
     EXPECT_FALSE(fs::exists(out)) << args << ": partial output";
   }

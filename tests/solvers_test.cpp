@@ -449,7 +449,9 @@ TEST(Params, CheckedBeforeAnyRunAndScopedToTheirStage) {
   EXPECT_EQ(msg("ipopt", {{"mu_strategy", "fast"}}),
             "solver 'ipopt': parameter mu_strategy=fast: expected one of: monotone, adaptive");
   EXPECT_EQ(msg("ipopt", {{"option.no_such_option", "1"}}),
-            "solver 'ipopt': parameter option.no_such_option=1: Ipopt rejects the value");
+            "solver 'ipopt': parameter option.no_such_option=1: Ipopt rejects the value ('Tried to "
+            "set Option: no_such_option. It is not a valid option. Please check the list of "
+            "available options.')");
   EXPECT_EQ(msg("ga>pagmo:de", {{"population", "100"}}),
             "--param population=100: ambiguous in 'ga>pagmo:de': declared by ga and pagmo:de; "
             "write ga.population=100 or pagmo:de.population=100");

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,6 +24,15 @@ inline std::filesystem::path fresh_path(const std::string& suite, const std::str
                  ("armplan-" + suite + "-" + std::to_string(::getpid())) / name;
   std::filesystem::remove_all(p);
   return p;
+}
+
+// How much slower than a plain build this one runs: ARMPLAN_TEST_TIME_SCALE
+// (scripts/run.sh asan sets it for the sanitizer build; default 1). Tests
+// whose outcome depends on a run finishing within a time limit scale it.
+inline double time_scale() {
+  const char* s = std::getenv("ARMPLAN_TEST_TIME_SCALE");
+  const double v = s ? std::atof(s) : 1.0;
+  return v >= 1 ? v : 1.0;
 }
 
 }  // namespace armplan::testing_util

@@ -4,12 +4,16 @@
 #include <IpTNLP.hpp>
 
 #include <algorithm>
-#include <functional>
+#include <cctype>
+#include <climits>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <mutex>
+#include <sstream>
 
 #include "optimizers/smooth_tools.hpp"
+#include "problem/input_error.hpp"
 #include "problem/numbers.hpp"
 
 namespace armplan {
@@ -137,11 +141,93 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
 }
 
 // Sets every option on `opts`; throws InputError naming the one Ipopt rejects.
-void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool warm) {
-  auto need = [](bool ok, const std::string& key, const std::string& value) {
+// What Ipopt printed when it refused an option, in one line: its valid range
+// ("0 <= (3000) <= +inf": bounds and default), its valid settings, or the
+// message of its exception ("Selected linear solver MA27 not available."),
+// else its first line.
+std::string ipopt_reason(const std::string& said) {
+  std::istringstream in(said);
+  std::string line, first, range, values, message;
+  bool in_values = false;
+  while (std::getline(in, line)) {
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    if (line.empty()) continue;
+    if (first.empty()) first = line;
+    if (line.find(" <= (") != std::string::npos || line.find(" < (") != std::string::npos) range = line;
+    const std::string tag = " Exception message: ";
+    if (message.empty() && line.rfind(tag, 0) == 0) message = line.substr(tag.size());
+    if (line == "Valid Settings:") {
+      in_values = true;
+    } else if (in_values && line[0] == '\t') {
+      values += (values.empty() ? "" : ", ") + line.substr(1, line.find(' ') - 1);
+    } else {
+      in_values = false;
+    }
+  }
+  if (!range.empty()) return "valid: " + range + ", the default in parentheses";
+  if (!values.empty()) return "valid: " + values;
+  if (!message.empty()) return quote_value(message, 200);
+  return first.empty() ? "Ipopt gave no reason" : quote_value(first, 200);
+}
+
+// An IpoptApplication that prints nothing to the console: what Ipopt says
+// goes to `said` (warnings and errors; iteration output is not asked for).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> quiet_application(std::ostringstream& said) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
+  Ipopt::SmartPtr<Ipopt::StreamJournal> j = new Ipopt::StreamJournal("armplan", Ipopt::J_WARNING);
+  j->SetOutputStream(&said);
+  app->Jnlst()->AddJournal(Ipopt::GetRawPtr(j));
+  app->RethrowNonIpoptException(true);
+  return app;
+}
+
+// The smallest problem Ipopt can be given (min (x - 1)^2 on [0, 2]): solved
+// with a parameter set's options, it tells the options that Ipopt accepts one
+// by one but cannot run with (linear_solver=ma27 in Debian's build, which has
+// MUMPS only) before any run is spent on them.
+class TrialNlp final : public Ipopt::TNLP {
+ public:
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
+    n = 1;
+    m = nnz_jac = nnz_h = 0;
+    style = TNLP::C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index, Number* xl, Number* xu, Index, Number*, Number*) override {
+    xl[0] = 0;
+    xu[0] = 2;
+    return true;
+  }
+  bool get_starting_point(Index, bool, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    x[0] = 0.5;
+    return true;
+  }
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = (x[0] - 1) * (x[0] - 1);
+    return true;
+  }
+  bool eval_grad_f(Index, const Number* x, bool, Number* g) override {
+    g[0] = 2 * (x[0] - 1);
+    return true;
+  }
+  bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override {
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index, const Number*, const Number*, const Number*,
+                         Index, const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {}
+};
+
+// Sets every option on `opts`; throws InputError naming the one Ipopt
+// rejects and why (what Ipopt wrote to `said`).
+void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool warm,
+                   const std::ostringstream* said = nullptr) {
+  auto need = [&](bool ok, const std::string& key, const std::string& value) {
     if (!ok)
       throw InputError("solver 'ipopt': parameter " + key + "=" + value +
-                       ": Ipopt rejects the value");
+                       ": Ipopt rejects the value" +
+                       (said ? " (" + ipopt_reason(said->str()) + ")" : std::string()));
   };
   opts.SetIntegerValue("print_level", static_cast<int>(p.integer("print_level")));
   opts.SetStringValue("sb", "yes");
@@ -162,7 +248,10 @@ void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool 
   for (const auto& [name, value] : p.with_prefix("option.")) {
     const std::string key = "option." + name;
     if (const auto i = parse_integer(value)) {
-      need(opts.SetIntegerValue(name, static_cast<int>(*i)) ||
+      // An integer option takes an int; a whole number for a Number option
+      // is tried as one (Ipopt says which type an option has).
+      const bool fits = *i >= INT_MIN && *i <= INT_MAX;
+      need((fits && opts.SetIntegerValue(name, static_cast<int>(*i))) ||
                opts.SetNumericValue(name, static_cast<double>(*i)),
            key, value);
     } else if (const auto d = parse_real(value)) {
@@ -203,9 +292,20 @@ class IpoptSolver final : public Optimizer {
   void check(const Params& p) const override {
     std::unique_lock<std::mutex> lock(ipopt_in_use, std::try_to_lock);
     if (!lock) return;  // a run is in progress: its options were checked at its start
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->RethrowNonIpoptException(true);
-    apply_options(*app->Options(), p, 1, true);
+    std::ostringstream said;
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = quiet_application(said);
+    apply_options(*app->Options(), p, 100, true, &said);
+    // Options that each pass but cannot run: a trial solve says so.
+    if (app->Initialize("") != Ipopt::Solve_Succeeded)
+      throw InputError("solver 'ipopt': Ipopt cannot start with these options (" +
+                       ipopt_reason(said.str()) + ")");
+    Ipopt::SmartPtr<Ipopt::TNLP> trial = new TrialNlp();
+    const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(trial);
+    if (st == Ipopt::Invalid_Option || st == Ipopt::Invalid_Problem_Definition ||
+        st == Ipopt::Unrecoverable_Exception || st == Ipopt::NonIpopt_Exception_Thrown ||
+        st == Ipopt::Insufficient_Memory || st == Ipopt::Internal_Error)
+      throw InputError("solver 'ipopt': Ipopt cannot run with these options (" +
+                       std::string(status_name(st)) + ": " + ipopt_reason(said.str()) + ")");
   }
 
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
@@ -226,7 +326,9 @@ class IpoptSolver final : public Optimizer {
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, start, ctx.budget, ctx.used);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     apply_options(*app->Options(), params(), ctx.budget, ctx.x0.has_value());
-    if (app->Initialize() != Ipopt::Solve_Succeeded)
+    // Initialize(""): no ipopt.opt read from the current folder (a file
+    // there would change every run unseen).
+    if (app->Initialize("") != Ipopt::Solve_Succeeded)
       throw std::runtime_error("ipopt: initialisation failed");
     const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
     if (nlp->error_) std::rethrow_exception(nlp->error_);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include "optimizers/smooth_tools.hpp"
@@ -15,6 +16,17 @@ namespace {
 enum class Form { fitness, constrained, penalty };
 
 bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+
+// An NLopt algorithm by its name without NLOPT_ ("LN_COBYLA"), looked up in
+// NLopt's own table: nlopt_algorithm_from_string returns -1 for an unknown
+// name, which is not a value of the enum (UB to read in C++; UBSan says so).
+std::optional<nlopt_algorithm> algorithm_named(const std::string& name) {
+  for (int i = 0; i < NLOPT_NUM_ALGORITHMS; ++i) {
+    const auto a = static_cast<nlopt_algorithm>(i);
+    if (name == nlopt_algorithm_to_string(a)) return a;
+  }
+  return std::nullopt;
+}
 
 bool takes_constraints(const std::string& a) {
   return a == "GN_ISRES" || a == "GN_ORIG_DIRECT" || a == "GN_ORIG_DIRECT_L" ||
@@ -35,11 +47,16 @@ struct Context {
   SmoothCache cache;
   nlopt_opt opt = nullptr;
   std::exception_ptr error;
+  bool trial = false;  // check_problem: stop at the first call, evaluate nothing
   Context(const Problem& p, Form f, double m) : problem(&p), form(f), mu(m), cache(p) {}
 };
 
 double objective(unsigned n, const double* x, double* grad, void* data) {
   auto* c = static_cast<Context*>(data);
+  if (c->trial) {
+    nlopt_force_stop(c->opt);
+    return 0;
+  }
   try {
     switch (c->form) {
       case Form::fitness: return c->problem->penalized_fitness(x);
@@ -64,6 +81,11 @@ double objective(unsigned n, const double* x, double* grad, void* data) {
 void constraints(unsigned m, double* result, unsigned n, const double* x, double* grad,
                  void* data) {
   auto* c = static_cast<Context*>(data);
+  if (c->trial) {
+    nlopt_force_stop(c->opt);
+    std::fill(result, result + m, 0.0);
+    return;
+  }
   try {
     if (grad)
       c->cache.derivatives(x);
@@ -123,17 +145,32 @@ class NloptSolver final : public Optimizer {
 
  protected:
   void check(const Params& p) const override {
-    if (needs_local(algo_) &&
-        static_cast<int>(nlopt_algorithm_from_string(p.text("local").c_str())) < 0)
+    if (needs_local(algo_) && !algorithm_named(p.text("local")))
       throw InputError("solver '" + full_ + "': parameter local=" + p.text("local") +
                        ": unknown NLopt algorithm");
   }
 
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
+    return solve(problem, ctx, false);
+  }
+
+ public:
+  // The run's set-up on this problem, and NLopt's optimize stopped at its
+  // first call: NLOPT_INVALID_ARGS comes before any call.
+  void check_problem(const Problem& problem) const override {
+    RunContext ctx;
+    ctx.budget = 1;
+    ctx.used = [] { return 0L; };
+    solve(problem, ctx, true);
+  }
+
+ private:
+  Outcome solve(const Problem& problem, const RunContext& ctx, bool trial) const {
     const Params prm = params();
     const unsigned n = problem.dimension();
     const Form f = form();
     Context c(problem, f, f == Form::penalty ? prm.real("mu") : 0.0);
+    c.trial = trial;
     nlopt_srand(ctx.seed);
     nlopt_opt opt = nlopt_create(a_, n);
     if (!opt) throw InputError("solver '" + full_ + "': NLopt cannot create this algorithm");
@@ -162,7 +199,7 @@ class NloptSolver final : public Optimizer {
       nlopt_set_ftol_rel(opt, prm.real("ftol_rel"));
     }
     if (needs_local(algo_)) {
-      local = nlopt_create(nlopt_algorithm_from_string(prm.text("local").c_str()), n);
+      local = nlopt_create(*algorithm_named(prm.text("local")), n);
       nlopt_set_xtol_rel(local, 1e-6);
       nlopt_set_ftol_rel(local, 1e-8);
       nlopt_set_maxeval(local, static_cast<int>(std::max<long>(50, ctx.budget / 10)));
@@ -183,7 +220,7 @@ class NloptSolver final : public Optimizer {
     std::vector<double> x(n);
     if (ctx.x0) {
       x = *ctx.x0;
-    } else if (is_local()) {
+    } else if (is_local() && !trial) {
       x = sampled_start(problem, ctx.seed);
     } else {
       for (unsigned i = 0; i < n; ++i) x[i] = 0.5 * (problem.lower()[i] + problem.upper()[i]);
@@ -193,6 +230,14 @@ class NloptSolver final : public Optimizer {
     double fval = HUGE_VAL;
     const nlopt_result code = nlopt_optimize(opt, x.data(), &fval);
     if (c.error) std::rethrow_exception(c.error);
+    // Arguments NLopt refuses before any call (an algorithm this build lacks
+    // or one that cannot take the problem, e.g. GN_AGS's dimension limit):
+    // an error of the input, not a failed run.
+    if (code == NLOPT_INVALID_ARGS) {
+      const char* why = nlopt_get_errmsg(opt);
+      throw InputError("solver '" + full_ + "': NLopt refuses the problem (NLOPT_INVALID_ARGS" +
+                       (why && *why ? std::string(": ") + why : std::string()) + ")");
+    }
 
     Outcome out;
     // NLopt's best point; on the penalty form, the constraint-satisfying
@@ -207,7 +252,6 @@ class NloptSolver final : public Optimizer {
     return out;
   }
 
- private:
   Form form() const {
     return takes_constraints(algo_) ? Form::constrained
            : uses_gradient(algo_)   ? Form::penalty
@@ -229,11 +273,11 @@ void register_nlopt(Registry& registry) {
                 "nlopt:LD_LBFGS", "nlopt:AUGLAG"},
                [](const std::string& full) -> std::unique_ptr<Optimizer> {
                  const std::string algo = full.substr(6);
-                 const nlopt_algorithm a = nlopt_algorithm_from_string(algo.c_str());
-                 if (static_cast<int>(a) < 0)
+                 const std::optional<nlopt_algorithm> a = algorithm_named(algo);
+                 if (!a)
                    throw InputError("unknown NLopt algorithm '" + algo + "' in solver '" + full +
                                     "' (use NLopt's name without NLOPT_, e.g. nlopt:LN_COBYLA)");
-                 return std::make_unique<NloptSolver>(full, algo, a);
+                 return std::make_unique<NloptSolver>(full, algo, *a);
                });
 }
 

@@ -321,6 +321,11 @@ Scenario resolve_scenario(const std::string& name_or_path) {
   if (auto s = builtin_scenario(name_or_path)) return *s;
   std::error_code ec;
   if (std::filesystem::exists(name_or_path, ec)) return load_scenario_file(name_or_path);
+  // A path the system cannot look up (a folder without search permission,
+  // a symbolic link loop, a name too long) says why, not "no such file".
+  if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+    throw InputError("scenario file " + quote_value(name_or_path) + " cannot be looked up (" +
+                     ec.message() + ")");
   // A suite instance is what its YAML says (suite show prints the same text),
   // so the two routes give the same scenario to the last bit.
   if (is_suite_instance(name_or_path))

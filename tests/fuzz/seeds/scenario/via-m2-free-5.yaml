@@ -1,0 +1,31 @@
+name: via/m2-free/5
+description: "suite armplan-v1: via m2-free, instance 5 (3 links, 2 via points, 0 obstacles)"
+robot:
+  lengths: [1, 1, 0.5]
+  masses: [1, 1, 0.5]
+  torque_limits: [45, 20, 5]
+  gravity: 9.8100000000000005
+start:
+  joints_deg: [84.854944059507034, 44.618179666351949, 50.123386427789605]
+goal:
+  position: [-1.1097658128609154, 0.18627320561025759]
+  elbow: positive
+via_points: 2
+obstacles:
+  []
+weights: [1, 2, 2, 1]
+bounds:
+  via_angle: [-3.1415926535897931, 3.1415926535897931]
+  final_orientation: [-3.1415926535897931, 3.1415926535897931]
+  via_velocity: [-0.78539816339744828, 0.78539816339744828]
+  segment_time: [0.10000000000000001, 8]
+samples_per_segment: 50
+verification:
+  samples_per_segment: 2000
+  torque_tolerance: 0.001
+  clearance_tolerance: 0
+smooth:
+  clearance_margin: 0.0050000000000000001
+  torque_margin: 0
+  smoothing: 0.0001
+
