@@ -4,6 +4,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
 #include "problem/evaluation_log.hpp"
 #include "problem/problem.hpp"
 
@@ -17,5 +22,26 @@ nlohmann::ordered_json counts_json(const EvalCounts& c);
 EvalCounts counts_from_json(const nlohmann::json& j);
 nlohmann::ordered_json calls_json(const CallCounts& c);
 CallCounts calls_from_json(const nlohmann::json& j);
+
+// Strict readers of JSON fields (records, configurations, references): a
+// wrong type or a value out of range throws std::runtime_error "NAME: what"
+// (the callers add the file). No silent truncation (1.5 as a count), no
+// float-to-int overflow (1e300 as a count), no negative count.
+namespace strict {
+[[noreturn]] void bad(const std::string& name, const std::string& what);
+// j[last part of name after '.']; j must be an object.
+const nlohmann::json& member(const nlohmann::json& j, const std::string& name);
+long whole(const nlohmann::json& j, const std::string& name, long lo = 0,
+           long hi = std::numeric_limits<long>::max());
+std::uint64_t seed(const nlohmann::json& j, const std::string& name);
+double finite(const nlohmann::json& j, const std::string& name,
+              double lo = -std::numeric_limits<double>::infinity());
+// null (what number_or_null writes for a non-finite value) is `null_value`.
+double finite_or(const nlohmann::json& j, const std::string& name, double null_value);
+bool flag(const nlohmann::json& j, const std::string& name);
+std::string text(const nlohmann::json& j, const std::string& name);
+std::vector<std::string> texts(const nlohmann::json& j, const std::string& name);
+std::vector<double> finites(const nlohmann::json& j, const std::string& name);
+}  // namespace strict
 
 }  // namespace armplan

@@ -28,12 +28,9 @@ nlohmann::ordered_json counts_json(const EvalCounts& c) {
           {"jacobian", c.jacobian}};
 }
 
-namespace {
+namespace strict {
 
-// Strict readers of a record's fields: a wrong type, a value out of range, a
-// number that overflowed to infinity (1e999 parses as inf) is an error
-// naming the field (std::runtime_error; the readers add the file and line).
-[[noreturn]] void bad(const std::string& name, const std::string& what) {
+void bad(const std::string& name, const std::string& what) {
   throw std::runtime_error(name + ": " + what);
 }
 const nlohmann::json& member(const nlohmann::json& j, const std::string& name) {
@@ -42,21 +39,24 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& name) {
   if (it == j.end()) bad(name, "missing");
   return *it;
 }
-long whole(const nlohmann::json& j, const std::string& name, long lo = 0) {
+long whole(const nlohmann::json& j, const std::string& name, long lo, long hi) {
   if (!j.is_number_integer()) bad(name, "not a whole number");
-  if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(LONG_MAX)
-                             : j.get<long>() < lo)
-    bad(name, "out of range");
+  if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)
+                             : j.get<long>() < lo || j.get<long>() > hi)
+    bad(name, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return j.get<long>();
 }
-double finite(const nlohmann::json& j, const std::string& name, double lo = -HUGE_VAL) {
+std::uint64_t seed(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_number_unsigned()) bad(name, "not a whole number >= 0");
+  return j.get<std::uint64_t>();
+}
+double finite(const nlohmann::json& j, const std::string& name, double lo) {
   if (!j.is_number()) bad(name, "not a number");
   const double v = j.get<double>();
   if (!std::isfinite(v)) bad(name, "not a finite number");
   if (v < lo) bad(name, "out of range");
   return v;
 }
-// null (what number_or_null writes for a non-finite value) is `null_value`.
 double finite_or(const nlohmann::json& j, const std::string& name, double null_value) {
   return j.is_null() ? null_value : finite(j, name);
 }
@@ -68,8 +68,22 @@ std::string text(const nlohmann::json& j, const std::string& name) {
   if (!j.is_string()) bad(name, "not a string");
   return j.get<std::string>();
 }
+std::vector<std::string> texts(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_array()) bad(name, "not a list");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < j.size(); ++i) out.push_back(text(j[i], name + "[" + std::to_string(i) + "]"));
+  return out;
+}
+std::vector<double> finites(const nlohmann::json& j, const std::string& name) {
+  if (!j.is_array()) bad(name, "not a list");
+  std::vector<double> out;
+  for (size_t i = 0; i < j.size(); ++i) out.push_back(finite(j[i], name + "[" + std::to_string(i) + "]"));
+  return out;
+}
 
-}  // namespace
+}  // namespace strict
+
+using namespace strict;
 
 EvalCounts counts_from_json(const nlohmann::json& j) {
   auto n = [&](const char* k) { return whole(member(j, std::string("counts.") + k), std::string("counts.") + k); };
@@ -128,8 +142,7 @@ RunRecord run_from_json(const nlohmann::json& j) {
   r.scenario = text(at("scenario"), "scenario");
   r.solver = text(at("solver"), "solver");
   // Whole numbers only: nlohmann would truncate 1.5 to 1.
-  if (!at("seed").is_number_unsigned()) bad("seed", "not a whole number >= 0");
-  r.seed = at("seed").get<std::uint64_t>();
+  r.seed = seed(at("seed"), "seed");
   r.budget = whole(at("budget"), "budget");
   r.fitness = finite_or(at("fitness"), "fitness", HUGE_VAL);
   r.f_ot = finite_or(at("f_ot"), "f_ot", HUGE_VAL);
@@ -172,11 +185,7 @@ RunRecord run_from_json(const nlohmann::json& j) {
     if (p.cpu_seconds < 0) bad(name + "[6]", "out of range");
     r.history.push_back(p);
   }
-  if (j.contains("x")) {
-    const nlohmann::json& x = at("x");
-    if (!x.is_array()) bad("x", "not a list");
-    for (size_t i = 0; i < x.size(); ++i) r.x.push_back(finite(x[i], "x[" + std::to_string(i) + "]"));
-  }
+  if (j.contains("x")) r.x = finites(at("x"), "x");
   return r;
 }
 
@@ -229,14 +238,14 @@ Config read_config(const std::string& dir) {
   if (!in) throw InputError("bench folder '" + dir + "': no readable config.json");
   try {
     const nlohmann::json j = nlohmann::json::parse(in);
+    auto at = [&](const char* k) -> const nlohmann::json& { return member(j, k); };
     Config c;
     c.out = dir;
-    c.budget = j.at("budget").get<long>();
-    c.polish_top = j.at("polish_top").get<int>();
-    c.scenarios = j.at("scenarios").get<std::vector<std::string>>();
-    c.solvers = j.at("solvers").get<std::vector<std::string>>();
-    c.seeds = j.at("seeds").get<int>();
-    c.out = dir;
+    c.budget = whole(at("budget"), "budget");
+    c.polish_top = static_cast<int>(whole(at("polish_top"), "polish_top", 1, 1'000'000));
+    c.scenarios = texts(at("scenarios"), "scenarios");
+    c.solvers = texts(at("solvers"), "solvers");
+    c.seeds = static_cast<int>(whole(at("seeds"), "seeds", 1, 1'000'000));
     return c;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a bench configuration (" + e.what() + ")");

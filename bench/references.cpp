@@ -31,11 +31,12 @@ References load_references(const std::string& path) {
     const std::string where = "references '" + path + "': '" + id + "'";
     Reference r;
     try {
-      r.fitness = e.at("fitness").get<double>();
-      r.x = e.at("x").get<std::vector<double>>();
-      r.solver = e.at("solver").get<std::string>();
-      r.seed = e.at("seed").get<std::uint64_t>();
-      r.budget = e.at("budget").get<long>();
+      using namespace strict;
+      r.fitness = finite(member(e, "fitness"), "fitness");
+      r.x = finites(member(e, "x"), "x");
+      r.solver = text(member(e, "solver"), "solver");
+      r.seed = seed(member(e, "seed"), "seed");
+      r.budget = whole(member(e, "budget"), "budget");
     } catch (const std::exception& ex) {
       throw InputError(where + ": " + ex.what());
     }

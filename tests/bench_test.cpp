@@ -799,6 +799,53 @@ TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
     EXPECT_NE(std::string(e.what()).find("bad.jsonl: line 1 is not a run record (seed: not a whole number"),
               std::string::npos) << e.what();
   }
+  // Every field by type and range, the field named (each line a record of
+  // its own, then a valid last line: a bad line before the last is an error).
+  const std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>> broken = {
+      {[](nlohmann::json& j) { j["evaluations"] = 1e300; }, "evaluations: not a whole number"},
+      {[](nlohmann::json& j) { j["budget"] = -5; }, "budget: out of range [0, 9223372036854775807]"},
+      {[](nlohmann::json& j) { j["counts"]["fitness"] = 2.5; }, "counts.fitness: not a whole number"},
+      {[](nlohmann::json& j) { j["calls"].erase("penalized"); }, "calls.penalized: missing"},
+      {[](nlohmann::json& j) { j["wall_time_s"] = -1.0; }, "wall_time_s: out of range"},
+      {[](nlohmann::json& j) { j["feasible"] = 1; }, "feasible: not true or false"},
+      {[](nlohmann::json& j) { j["x"][2] = "0.5"; }, "x[2]: not a number"},
+      {[](nlohmann::json& j) { j["history"][0] = {3}; }, "history[0]: not a list of 2, 6 or 7 values"},
+      {[](nlohmann::json& j) {
+         j["history"] = {{5, 1.0}, {4, 0.5}};
+       }, "history[1][0]: calls go back"},
+  };
+  for (const auto& [edit, message] : broken) {
+    nlohmann::json j = to_json(runs[0]);
+    edit(j);
+    {
+      std::ofstream f(dir / "bad.jsonl");
+      f << j.dump() << "\n" << to_json(runs[1]).dump() << "\n";
+    }
+    try {
+      read_runs((dir / "bad.jsonl").string());
+      ADD_FAILURE() << "read: " << message;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("line 1 is not a run record (" + message + ")"),
+                std::string::npos) << e.what();
+    }
+  }
+  // What to_json writes for a call without a CPU stamp (null) reads back as
+  // no stamp, and an early two-value point reads as one without calls.
+  {
+    RunRecord r = runs[0];
+    ASSERT_FALSE(r.history.empty());
+    r.history[0].cpu_seconds = NAN;
+    const RunRecord back = run_from_json(nlohmann::json::parse(to_json(r).dump()));
+    EXPECT_TRUE(std::isnan(back.history[0].cpu_seconds));
+    EXPECT_EQ(to_json(back).dump(), to_json(r).dump());
+    nlohmann::json j = to_json(runs[0]);
+    j["history"] = {{7, 2.5}};
+    const RunRecord early = run_from_json(j);
+    ASSERT_EQ(early.history.size(), 1u);
+    EXPECT_EQ(early.history[0].evaluations, 7);
+    EXPECT_EQ(early.history[0].best, 2.5);
+    EXPECT_TRUE(std::isnan(early.history[0].cpu_seconds));
+  }
   // A garbage config.json beside runs: an error, not an overwrite.
   {
     std::ofstream f(dir / "config.json");

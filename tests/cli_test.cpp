@@ -363,6 +363,22 @@ TEST(Cli, VerifyRecomputesEveryField) {
   r = run_armplan("verify " + write("missing", j));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("field 'verification.min_clearance': missing"), std::string::npos) << r.err;
+
+  // A number too large for a double (JSON's grammar allows it): a gene, a
+  // stored metric. Unreadable (nlohmann refuses it), not a difference.
+  for (const std::string field : {"x", "fitness"}) {
+    j = orig;
+    if (field == "x") j["x"][0] = 12345.678; else j["metrics"]["fitness"] = 12345.678;
+    std::string text = j.dump();
+    text.replace(text.find("12345.678"), 9, "1e999");
+    const fs::path p = fresh("overflow-" + field + ".json");
+    std::ofstream(p) << text;
+    r = run_armplan("verify " + p.string());
+    EXPECT_EQ(r.code, 2) << field;
+    EXPECT_EQ(lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("not valid JSON ([json.exception.out_of_range.406] number overflow "
+                         "parsing '1e999')"), std::string::npos) << r.err;
+  }
 }
 
 // A full disk under solve (its first file's temporary is /dev/full): one
