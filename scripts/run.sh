@@ -3,10 +3,11 @@
 #   scripts/run.sh main   install what is missing, build, run the paper's case study
 #   scripts/run.sh test   install what is missing, build, run the whole test suite
 #   scripts/run.sh build  install what is missing, build
-#   scripts/run.sh tsan   install what is missing, build armplan with ThreadSanitizer
-#                         (build-tsan/) and run a parallel bench of thread-using
-#                         solvers (GA, Ceres, Ipopt in worker processes, NLopt,
-#                         pagmo): any data race fails it
+#   scripts/run.sh tsan   install what is missing (and clang), build armplan with
+#                         ThreadSanitizer under clang (build-tsan/), run a parallel
+#                         bench of thread-using solvers (GA, Ceres, Ipopt in worker
+#                         processes, NLopt, pagmo) and a GA on two OpenMP threads:
+#                         any data race fails it
 #   scripts/run.sh asan   install what is missing (and clang), build everything with
 #                         AddressSanitizer + UndefinedBehaviorSanitizer under clang
 #                         (build-asan/), run the whole test suite in it (the CLI
@@ -59,18 +60,29 @@ case "${1:-}" in
     build
     ;;
   tsan)
-    install
-    cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" \
-      -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF >/dev/null
+    install "${ASAN_PACKAGES[@]}"
+    # clang and its OpenMP (libomp) with Archer, libomp's TSan tool
+    # (OMP_TOOL_LIBRARIES): TSan sees the OpenMP synchronization of the GA's
+    # parallel loops (with GCC's libgomp every parallel region's barrier is
+    # invisible to it: 27 false reports in one GA solve). tests/tsan.supp
+    # holds the one false positive left, inside libomp itself, and why.
+    CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+      -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
+      -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF >/dev/null
     cmake --build build-tsan -j"$(nproc)" --target armplan
     out=$(mktemp -d)
+    export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
     # A report makes the process (or the worker process, and with it the
     # bench) exit non-zero (TSan's exitcode 66).
-    TSAN_OPTIONS="halt_on_error=0 history_size=2" build-tsan/bin/armplan bench \
+    export TSAN_OPTIONS="halt_on_error=0 history_size=2 suppressions=$PWD/tests/tsan.supp"
+    build-tsan/bin/armplan bench \
       --scenarios paper-free,paper-obstacle --solvers "ga,ceres:lbfgs,ipopt,ga>ipopt,nlopt:LD_SLSQP,pagmo:sade" \
       --seeds 2 --budget 600 --jobs 2 --out "$out/bench" >/dev/null
+    # One run on two threads: the GA's OpenMP evaluation, then a gradient polish.
+    build-tsan/bin/armplan solve --scenario paper-obstacle --solver "ga>ceres:lbfgs" --threads 2 \
+      --budget 2000 --out "$out/solve" >/dev/null
     rm -rf "$out"
-    echo "tsan: the parallel bench ran without a ThreadSanitizer report"
+    echo "tsan: the parallel bench and the two-thread GA ran without a ThreadSanitizer report"
     ;;
   asan)
     install "${ASAN_PACKAGES[@]}"
@@ -92,10 +104,10 @@ case "${1:-}" in
     logs=$(mktemp -d)
     # Every report, of a test or of an armplan a CLI test started (whose exit
     # status may be expected to be non-zero), goes to a file in $logs: any
-    # file there fails the stage. Timing-bound tests get 5x their limits.
+    # file there fails the stage. Timing-bound tests get 10x their limits (Ipopt under ASan: 7 s for a run of 1 s).
     export ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=1"
     export UBSAN_OPTIONS="log_path=$logs/ubsan:print_stacktrace=1"
-    export ARMPLAN_TEST_TIME_SCALE=5
+    export ARMPLAN_TEST_TIME_SCALE=10
     status=0
     ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(Mpi|HangOrDeath/MpiLostRank)' || status=1
     # Open MPI's components (dlopen'ed, closed at MPI_Finalize) leak about

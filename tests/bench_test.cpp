@@ -673,7 +673,7 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
     f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
          "  prev=$a\ndone\n"
          "if [ \"$seed\" = 2 ]; then kill -SEGV $$; fi\n"
-         "if [ \"$seed\" = 3 ]; then exec sleep 30; fi\n"
+         "if [ \"$seed\" = 3 ]; then exec sleep 120; fi\n"
          "echo 'a line a library printed to stdout'\n"
          "exec " << ARMPLAN_EXE << " \"$@\"\n";
   }
