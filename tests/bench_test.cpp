@@ -846,6 +846,25 @@ TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
     EXPECT_EQ(early.history[0].best, 2.5);
     EXPECT_TRUE(std::isnan(early.history[0].cpu_seconds));
   }
+  // A cost weight of the wrong type or sign: named, not read as 0 or thrown
+  // raw; the file is left as it was.
+  {
+    const std::string kept = armplan::testing_util::slurp(dir / "cost_weights.json");
+    for (const std::string bad : {"\"x\"", "-1", "0"}) {
+      nlohmann::json w = nlohmann::json::parse(kept);
+      w["paper-free"]["smooth_value"] = nlohmann::json::parse(bad);
+      std::ofstream(dir / "cost_weights.json") << w.dump();
+      try {
+        run(c, sink);
+        ADD_FAILURE() << "a cost weight of " << bad << " was accepted";
+      } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("cost_weights.json: paper-free.smooth_value: expected a "
+                                             "positive number"), std::string::npos) << e.what();
+      }
+      EXPECT_EQ(armplan::testing_util::slurp(dir / "cost_weights.json"), w.dump());
+    }
+    std::ofstream(dir / "cost_weights.json") << kept;
+  }
   // A garbage config.json beside runs: an error, not an overwrite.
   {
     std::ofstream f(dir / "config.json");

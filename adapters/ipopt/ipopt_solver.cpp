@@ -140,7 +140,6 @@ const char* status_name(Ipopt::ApplicationReturnStatus s) {
   }
 }
 
-// Sets every option on `opts`; throws InputError naming the one Ipopt rejects.
 // What Ipopt printed when it refused an option, in one line: its valid range
 // ("0 <= (3000) <= +inf": bounds and default), its valid settings, or the
 // message of its exception ("Selected linear solver MA27 not available."),

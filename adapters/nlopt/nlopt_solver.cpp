@@ -171,7 +171,7 @@ class NloptSolver final : public Optimizer {
     const Form f = form();
     Context c(problem, f, f == Form::penalty ? prm.real("mu") : 0.0);
     c.trial = trial;
-    nlopt_srand(ctx.seed);
+    if (!trial) nlopt_srand(ctx.seed);
     nlopt_opt opt = nlopt_create(a_, n);
     if (!opt) throw InputError("solver '" + full_ + "': NLopt cannot create this algorithm");
     c.opt = opt;
@@ -230,9 +230,10 @@ class NloptSolver final : public Optimizer {
     double fval = HUGE_VAL;
     const nlopt_result code = nlopt_optimize(opt, x.data(), &fval);
     if (c.error) std::rethrow_exception(c.error);
-    // Arguments NLopt refuses before any call (an algorithm this build lacks
-    // or one that cannot take the problem, e.g. GN_AGS's dimension limit):
-    // an error of the input, not a failed run.
+    // Arguments NLopt refuses before any call (an algorithm this build lacks,
+    // or one that cannot take this problem or its form; Debian's NLopt gives
+    // no message for GN_AGS or GD_STOGO): an error of the input, not a
+    // failed run.
     if (code == NLOPT_INVALID_ARGS) {
       const char* why = nlopt_get_errmsg(opt);
       throw InputError("solver '" + full_ + "': NLopt refuses the problem (NLOPT_INVALID_ARGS" +
