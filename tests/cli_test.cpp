@@ -114,6 +114,37 @@ TEST(Cli, SolveWritesSolutionAndTrajectory) {
   EXPECT_NE(ver.out.find("(matches)"), std::string::npos) << ver.out;
 }
 
+// What armplan writes it reads back: a solution of every solver family on
+// every kind of scenario (the paper's, a suite instance of each family, a
+// file, a two-link arm) is read by `verify`, which recomputes every field
+// and agrees: exit 0 where solve found the result feasible (exit 0), 3 where
+// it did not (exit 4); never 5 (a difference) or 2 (unreadable).
+TEST(Cli, EverySolutionReadsBackAndVerifies) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"paper-free", "ga"},
+      {"paper-obstacle", "ga>ipopt"},
+      {"via/m3-obstacle/1", "nlopt:LN_COBYLA"},
+      {"arms/n5/1", "pagmo:cmaes"},
+      {"obstacles/k3/4", "ga>nlopt:LD_SLSQP"},
+      {"payload/x3/4", "random"},
+      {std::string(ARMPLAN_SOURCE_DIR) + "/scenarios/two-link.yaml", "ceres:lbfgs"},
+      {"via/m1-free/2", "pagmo:de"},
+  };
+  int feasible = 0, infeasible = 0;
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const auto& [scenario, solver] = cases[k];
+    const fs::path out = fresh("readback-" + std::to_string(k));
+    const CmdRun r = run_armplan("solve --scenario " + scenario + " --solver '" + solver +
+                                 "' --budget 400 --out " + out.string());
+    ASSERT_TRUE(r.code == 0 || r.code == 4) << scenario << " " << solver << ": " << r.err;
+    const CmdRun v = run_armplan("verify " + (out / "solution.json").string());
+    EXPECT_EQ(v.code, r.code == 0 ? 0 : 3) << scenario << " " << solver << ": " << v.out << v.err;
+    EXPECT_NE(v.out.find("(matches)"), std::string::npos) << v.out;
+    (r.code == 0 ? feasible : infeasible)++;
+  }
+  EXPECT_GT(feasible, 0);
+}
+
 TEST(Cli, SameSeedSameFile) {
   const fs::path a = fresh("a"), b = fresh("b");
   ASSERT_EQ(run_armplan("solve --scenario paper-obstacle --seed 7 --budget 2000 --threads 1 --out " + a.string()).code, 0);
