@@ -64,7 +64,7 @@ case "${1:-}" in
     # clang and its OpenMP (libomp) with Archer, libomp's TSan tool
     # (OMP_TOOL_LIBRARIES): TSan sees the OpenMP synchronization of the GA's
     # parallel loops (with GCC's libgomp every parallel region's barrier is
-    # invisible to it: 27 false reports in one GA solve). tests/tsan.supp
+    # invisible to it: 26 false reports counted in one GA solve). tests/tsan.supp
     # holds the one false positive left, inside libomp itself, and why.
     CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
