@@ -114,6 +114,12 @@ struct Config {
 nlohmann::ordered_json config_json(const Config& c);
 // The configuration of a bench folder (config.json); throws InputError.
 Config read_config(const std::string& dir);
+// The same from config.json's text (`path` names it in messages).
+Config parse_config(const std::string& text, const std::string& path);
+// cost_weights.json's text: {scenario: {smooth_value, smooth_derivatives}},
+// every weight a positive finite number; InputError naming the entry.
+std::map<std::string, CostWeights> parse_cost_weights(const std::string& text,
+                                                      const std::string& path);
 // The same with what its tables were made with, so that post-processing
 // (plot, report, export) shows the bench's numbers: the cost weights
 // (DIR/cost_weights.json) and the references it used (DIR/references.json,

@@ -8,6 +8,7 @@
 
 #include "bench/bench.hpp"
 #include "bench/json.hpp"
+#include "problem/files.hpp"
 #include "problem/input_error.hpp"
 
 namespace armplan {
@@ -234,13 +235,18 @@ nlohmann::ordered_json config_json(const Config& c) {
 
 Config read_config(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "config.json").string();
-  std::ifstream in(path);
-  if (!in) throw InputError("bench folder '" + dir + "': no readable config.json");
+  const std::optional<std::string> text = read_file_text(path);
+  if (!text) throw InputError("bench folder '" + dir + "': no readable config.json");
+  Config c = parse_config(*text, path);
+  c.out = dir;
+  return c;
+}
+
+Config parse_config(const std::string& text, const std::string& path) {
   try {
-    const nlohmann::json j = nlohmann::json::parse(in);
+    const nlohmann::json j = nlohmann::json::parse(text);
     auto at = [&](const char* k) -> const nlohmann::json& { return member(j, k); };
     Config c;
-    c.out = dir;
     c.budget = whole(at("budget"), "budget");
     c.polish_top = static_cast<int>(whole(at("polish_top"), "polish_top", 1, 1'000'000));
     c.scenarios = texts(at("scenarios"), "scenarios");

@@ -7,28 +7,33 @@
 
 #include "bench/json.hpp"
 #include "bench/writers.hpp"
+#include "problem/files.hpp"
 #include "problem/io/scenario_yaml.hpp"
 #include "problem/trajectory_problem.hpp"
 
 namespace armplan::bench {
 
 References load_references(const std::string& path) {
-  References refs;
-  std::ifstream in(path);
-  if (!in) {
+  const std::optional<std::string> text = read_file_text(path);
+  if (!text) {
     if (std::filesystem::exists(path)) throw InputError("references '" + path + "' cannot be read");
-    return refs;
+    return {};
   }
+  return parse_references(*text, path);
+}
+
+References parse_references(const std::string& content, const std::string& path) {
+  References refs;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(content);
   } catch (const std::exception& e) {
     throw InputError("references '" + path + "': not valid JSON (" + e.what() + ")");
   }
   if (!j.contains("references") || !j["references"].is_object())
     throw InputError("references '" + path + "': field 'references' (an object) is missing");
   for (const auto& [id, e] : j["references"].items()) {
-    const std::string where = "references '" + path + "': '" + id + "'";
+    const std::string where = "references '" + path + "': " + quote_value(id);
     Reference r;
     try {
       using namespace strict;

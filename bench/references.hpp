@@ -28,6 +28,8 @@ using References = std::map<std::string, Reference>;  // by scenario (instance i
 // Reads and re-checks every entry; throws InputError naming the file, the
 // instance and what disagrees. A missing file is an empty set.
 References load_references(const std::string& path);
+// The same from the file's text (`path` names it in messages).
+References parse_references(const std::string& text, const std::string& path);
 void save_references(const std::string& path, const References& refs);
 
 // Entries of `refs` that a verified run of `runs` beats (strictly lower

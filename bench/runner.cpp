@@ -2,6 +2,7 @@
 // weights, outputs: bench/session.hpp), worker processes, and the thread pool
 // with its scheduler that runs a session in one process. Under mpirun the
 // ranks of bench/mpi.cpp run the session instead.
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -24,6 +25,8 @@
 #include "bench/writers.hpp"
 #include "optimizers/chain.hpp"
 #include "optimizers/parallel.hpp"
+#include "problem/files.hpp"
+#include "problem/input_error.hpp"
 #include "problem/io/scenario_yaml.hpp"
 #include "problem/rng.hpp"
 #include "problem/trajectory_problem.hpp"
@@ -389,55 +392,59 @@ CostWeights measure_cost(const Scenario& scenario) {
   return {tv / tf, td / tf};
 }
 
-// DIR/cost_weights.json: {scenario: {smooth_value, smooth_derivatives}},
-// each weight a positive finite number; an empty object if there is none.
-nlohmann::json read_cost_weights(const fs::path& path, const std::vector<std::string>& scenarios,
-                                 std::map<std::string, CostWeights>& out) {
-  nlohmann::json j = nlohmann::json::object();
-  if (!fs::exists(path)) return j;
-  std::ifstream in(path);
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object()) throw InputError(path.string() + ": expected an object of scenarios");
-  for (const std::string& s : scenarios) {
-    if (!j.contains(s)) continue;
-    double w[2];
-    const char* keys[2] = {"smooth_value", "smooth_derivatives"};
-    for (int k = 0; k < 2; ++k) {
-      const nlohmann::json& e = j[s];
-      if (!e.is_object() || !e.contains(keys[k]) || !e[keys[k]].is_number() ||
-          !(e[keys[k]].get<double>() > 0) || !std::isfinite(e[keys[k]].get<double>()))
-        throw InputError(path.string() + ": " + s + "." + keys[k] + ": expected a positive number");
-      w[k] = e[keys[k]].get<double>();
-    }
-    out[s] = {w[0], w[1]};
-  }
-  return j;
+// DIR/cost_weights.json, every entry checked; none if there is no file.
+std::map<std::string, CostWeights> load_cost_weights(const fs::path& path) {
+  if (!fs::exists(path)) return {};
+  const std::optional<std::string> text = read_file_text(path);
+  if (!text) throw InputError(path.string() + ": cannot be read");
+  return parse_cost_weights(*text, path.string());
 }
 
 // The weights of every scenario: those in DIR/cost_weights.json (a resumed
 // bench keeps them), the others measured now; the file is rewritten.
 std::map<std::string, CostWeights> cost_weights(const Config& c, const Prepared& p) {
   const fs::path path = fs::path(c.out) / "cost_weights.json";
+  std::map<std::string, CostWeights> all = load_cost_weights(path);
   std::map<std::string, CostWeights> out;
-  nlohmann::json j = read_cost_weights(path, c.scenarios, out);
-  for (const std::string& s : c.scenarios) {
-    if (out.count(s)) continue;
-    out[s] = measure_cost(p.scenarios.at(s));
-    j[s] = {{"smooth_value", out[s].smooth_value}, {"smooth_derivatives", out[s].smooth_derivatives}};
-  }
+  for (const std::string& s : c.scenarios)
+    out[s] = all.count(s) ? all.at(s) : (all[s] = measure_cost(p.scenarios.at(s)));
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [s, w] : all)
+    j[s] = {{"smooth_value", w.smooth_value}, {"smooth_derivatives", w.smooth_derivatives}};
   write_atomic(path, j.dump(2) + "\n");
   return out;
 }
 
 }  // namespace
 
+std::map<std::string, CostWeights> parse_cost_weights(const std::string& text,
+                                                      const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object()) throw InputError(path + ": expected an object of scenarios");
+  std::map<std::string, CostWeights> out;
+  for (const auto& [s, e] : j.items()) {
+    double w[2];
+    const char* keys[2] = {"smooth_value", "smooth_derivatives"};
+    for (int k = 0; k < 2; ++k) {
+      if (!e.is_object() || !e.contains(keys[k]) || !e[keys[k]].is_number() ||
+          !(e[keys[k]].get<double>() > 0) || !std::isfinite(e[keys[k]].get<double>()))
+        throw InputError(path + ": " + quote_value(s) + "." + keys[k] + ": expected a positive number");
+      w[k] = e[keys[k]].get<double>();
+    }
+    out[s] = {w[0], w[1]};
+  }
+  return out;
+}
+
 Config read_bench(const std::string& dir) {
   Config c = read_config(dir);
-  read_cost_weights(fs::path(dir) / "cost_weights.json", c.scenarios, c.weights);
+  for (const auto& [s, w] : load_cost_weights(fs::path(dir) / "cost_weights.json"))
+    if (std::find(c.scenarios.begin(), c.scenarios.end(), s) != c.scenarios.end()) c.weights[s] = w;
   const fs::path refs = fs::path(dir) / "references.json";
   if (fs::exists(refs)) {
     c.references = refs.string();

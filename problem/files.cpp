@@ -1,8 +1,10 @@
 #include "problem/files.hpp"
 
 #include <cerrno>
-#include <system_error>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <system_error>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -40,6 +42,15 @@ void sync_folder(const std::filesystem::path& dir) {
   if (fd < 0) return;
   ::fsync(fd);
   ::close(fd);
+}
+
+std::optional<std::string> read_file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return ss.str();
 }
 
 }  // namespace armplan

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace armplan {
@@ -16,5 +18,8 @@ void write_file_synced(const std::filesystem::path& path, std::string_view text)
 // fsync of a folder: a rename or a new file in it survives a crash. Errors
 // are ignored (some file systems cannot sync a folder; the data is synced).
 void sync_folder(const std::filesystem::path& dir);
+
+// The whole of a file, or nothing if it cannot be opened or read.
+std::optional<std::string> read_file_text(const std::filesystem::path& path);
 
 }  // namespace armplan

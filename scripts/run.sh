@@ -116,12 +116,13 @@ case "${1:-}" in
     ASAN_OPTIONS="log_path=$logs/asan:detect_leaks=0" \
       ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -R '^(Mpi|HangOrDeath/MpiLostRank)' || status=1
     # Each fuzz target from the seeds (tests/fuzz/README.md), for a bounded time.
-    for t in scenario solution runs; do
+    for t in scenario solution runs bench_files; do
       corpus=$(mktemp -d)
       case $t in
         scenario) seeds=(scenarios tests/bad-inputs tests/fuzz/seeds/scenario); dict=tests/fuzz/scenario.dict ;;
         solution) seeds=(tests/fuzz/seeds/solution); dict=tests/fuzz/json.dict ;;
         runs) seeds=(tests/fuzz/seeds/runs); dict=tests/fuzz/json.dict ;;
+        bench_files) seeds=(tests/fuzz/seeds/bench_files); dict=tests/fuzz/json.dict ;;
       esac
       [ -d tests/fuzz/regressions/$t ] && seeds+=(tests/fuzz/regressions/$t)
       if ! build-asan/bin/${t}_fuzz -max_total_time="${FUZZ_SECONDS:-60}" -timeout=10 -rss_limit_mb=4096 \

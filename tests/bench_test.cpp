@@ -858,7 +858,7 @@ TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
         run(c, sink);
         ADD_FAILURE() << "a cost weight of " << bad << " was accepted";
       } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("cost_weights.json: paper-free.smooth_value: expected a "
+        EXPECT_NE(std::string(e.what()).find("cost_weights.json: 'paper-free'.smooth_value: expected a "
                                              "positive number"), std::string::npos) << e.what();
       }
       EXPECT_EQ(armplan::testing_util::slurp(dir / "cost_weights.json"), w.dump());

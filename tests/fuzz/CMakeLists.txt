@@ -1,17 +1,19 @@
-# Fuzz targets of the three readers (tests/fuzz/README.md). Each target is
+# Fuzz targets of the readers (tests/fuzz/README.md). Each target is
 # built twice: as a replay program (every build with tests: ctest gives it the
 # seeds and every input a fuzzer found, once each) and, with
 # ARMPLAN_BUILD_FUZZERS=ON under clang, as a libFuzzer program (scripts/run.sh
 # asan runs each for a bounded time).
-set(ARMPLAN_FUZZ_TARGETS scenario solution runs)
+set(ARMPLAN_FUZZ_TARGETS scenario solution runs bench_files)
 set(ARMPLAN_FUZZ_LIBS_scenario armplan::problem_io)
 set(ARMPLAN_FUZZ_LIBS_solution armplan::app)
 set(ARMPLAN_FUZZ_LIBS_runs armplan::bench)
+set(ARMPLAN_FUZZ_LIBS_bench_files armplan::bench)
 # The inputs each replay runs: seeds, then what fuzzing found (regressions/).
 set(ARMPLAN_FUZZ_INPUTS_scenario ${PROJECT_SOURCE_DIR}/scenarios ${PROJECT_SOURCE_DIR}/tests/bad-inputs
   ${CMAKE_CURRENT_SOURCE_DIR}/seeds/scenario)
 set(ARMPLAN_FUZZ_INPUTS_solution ${CMAKE_CURRENT_SOURCE_DIR}/seeds/solution)
 set(ARMPLAN_FUZZ_INPUTS_runs ${CMAKE_CURRENT_SOURCE_DIR}/seeds/runs)
+set(ARMPLAN_FUZZ_INPUTS_bench_files ${CMAKE_CURRENT_SOURCE_DIR}/seeds/bench_files)
 
 foreach(t IN LISTS ARMPLAN_FUZZ_TARGETS)
   add_executable(${t}_replay replay_main.cpp ${t}_fuzz.cpp)
