@@ -317,11 +317,6 @@ int cmd_paper(const PaperArgs& a) {
   return 0;
 }
 
-// `armplan bench`: the options are bound into bench::Config directly; what
-// is left here are those that need words of their own: --solver-set (a
-// preset list of solvers), --problem-suite (a suite of problem instances,
-// problem/suite.hpp), --ref.
-// This program's own file, for the bench's worker processes.
 // An error of the command line or the input: printed once, by rank 0 when
 // started under mpirun (every rank parses the same command line).
 void report_error(const std::string& what) {
@@ -329,6 +324,11 @@ void report_error(const std::string& what) {
   std::cerr << "armplan: error: " << what << "\n";
 }
 
+// `armplan bench`: the options are bound into bench::Config directly; what
+// is left here are those that need words of their own: --solver-set (a
+// preset list of solvers), --problem-suite (a suite of problem instances,
+// problem/suite.hpp), --ref.
+// This program's own file, for the bench's worker processes.
 std::string self_executable() {
   std::error_code ec;
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);

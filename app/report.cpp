@@ -153,19 +153,7 @@ std::string summary_text(const TrajectoryProblem& problem, const Report& rep,
 }
 
 SolutionFile load_solution(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError("solution file '" + path + "' does not exist or is not a file" +
-                     (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
-  if (std::filesystem::file_size(path, ec) > kMaxSolutionBytes)
-    throw InputError("solution file '" + path + "': larger than " + std::to_string(kMaxSolutionBytes) +
-                     " bytes (a solution is a few KB)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("solution file '" + path + "' cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError("solution file '" + path + "' cannot be read");
-  return parse_solution(ss.str(), path);
+  return parse_solution(read_input_file(path, "solution file", kMaxSolutionBytes), path);
 }
 
 SolutionFile parse_solution(const std::string& text, const std::string& path) {

@@ -15,9 +15,6 @@
 namespace armplan {
 
 nlohmann::ordered_json number_or_null(double v);
-// Reads back what number_or_null wrote: null is `null_value` (+inf).
-double number_or(const nlohmann::json& j,
-                 double null_value = std::numeric_limits<double>::infinity());
 nlohmann::ordered_json counts_json(const EvalCounts& c);
 EvalCounts counts_from_json(const nlohmann::json& j);
 nlohmann::ordered_json calls_json(const CallCounts& c);
@@ -36,7 +33,7 @@ long whole(const nlohmann::json& j, const std::string& name, long lo = 0,
 std::uint64_t seed(const nlohmann::json& j, const std::string& name);
 double finite(const nlohmann::json& j, const std::string& name,
               double lo = -std::numeric_limits<double>::infinity());
-// null (what number_or_null writes for a non-finite value) is `null_value`.
+// Reads back what number_or_null wrote: null is `null_value`.
 double finite_or(const nlohmann::json& j, const std::string& name, double null_value);
 bool flag(const nlohmann::json& j, const std::string& name);
 std::string text(const nlohmann::json& j, const std::string& name);

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "bench/bench.hpp"
@@ -15,10 +14,6 @@ namespace armplan {
 
 nlohmann::ordered_json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-}
-
-double number_or(const nlohmann::json& j, double null_value) {
-  return j.is_null() ? null_value : j.get<double>();
 }
 
 nlohmann::ordered_json counts_json(const EvalCounts& c) {
@@ -192,11 +187,8 @@ RunRecord run_from_json(const nlohmann::json& j) {
 
 std::vector<RunRecord> read_runs(const std::string& path, int* dropped) {
   if (dropped) *dropped = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return {};
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_runs(ss.str(), path, dropped);
+  const std::optional<std::string> text = read_file_text(path);
+  return text ? parse_runs(*text, path, dropped) : std::vector<RunRecord>{};
 }
 
 std::vector<RunRecord> parse_runs(const std::string& text, const std::string& path, int* dropped) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <system_error>
 
+#include "problem/input_error.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -51,6 +53,22 @@ std::optional<std::string> read_file_text(const std::filesystem::path& path) {
   ss << in.rdbuf();
   if (in.bad()) return std::nullopt;
   return ss.str();
+}
+
+std::string read_input_file(const std::filesystem::path& path, const std::string& what,
+                            std::uintmax_t max_bytes) {
+  const std::string name = what + " '" + path.string() + "'";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(name + " does not exist or is not a file" +
+                     (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(name + " cannot be read (" + ec.message() + ")");
+  if (size > max_bytes)
+    throw InputError(name + ": larger than " + std::to_string(max_bytes) + " bytes");
+  std::optional<std::string> text = read_file_text(path);
+  if (!text) throw InputError(name + " cannot be read");
+  return std::move(*text);
 }
 
 }  // namespace armplan

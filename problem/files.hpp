@@ -3,6 +3,7 @@
 // fsync'ed before it is renamed into place, the folder after the rename.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -21,5 +22,11 @@ void sync_folder(const std::filesystem::path& dir);
 
 // The whole of a file, or nothing if it cannot be opened or read.
 std::optional<std::string> read_file_text(const std::filesystem::path& path);
+
+// The whole of an input file the user names (`what`: "scenario file",
+// "solution file"): a regular file of at most `max_bytes`, refused unread
+// otherwise. Throws InputError "WHAT 'PATH' ..." saying which.
+std::string read_input_file(const std::filesystem::path& path, const std::string& what,
+                            std::uintmax_t max_bytes);
 
 }  // namespace armplan

@@ -97,9 +97,6 @@ void for_each_link_obstacle(const std::vector<Circle>& obstacles, const std::vec
   }
 }
 
-}  // namespace
-
-namespace {
 // A problem is made only of a scenario validate() passed: one that skipped it
 // has no start configuration (Trajectory would read past an empty vector).
 Scenario checked(Scenario s) {

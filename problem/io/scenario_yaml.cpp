@@ -4,13 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
 #include <string_view>
 
+#include "problem/files.hpp"
 #include "problem/numbers.hpp"
 #include "problem/suite.hpp"
 
@@ -284,17 +284,7 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
 }
 
 Scenario load_scenario_file(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw InputError("scenario file '" + path + "' does not exist or is not a file");
-  if (std::filesystem::file_size(path, ec) > limits::kMaxFileBytes)
-    throw InputError("scenario file '" + path + "': larger than " +
-                     std::to_string(limits::kMaxFileBytes) + " bytes (a scenario is a few hundred)");
-  std::ifstream in(path);
-  if (!in) throw InputError("scenario file '" + path + "' cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario_yaml(ss.str(), path);
+  return parse_scenario_yaml(read_input_file(path, "scenario file", limits::kMaxFileBytes), path);
 }
 
 std::string suite_instance_yaml(const std::string& id) {
