@@ -7,6 +7,9 @@
 // kStop. While alive, r sends kBeat every beat period (its main thread only
 // talks MPI: MPI_THREAD_FUNNELED; the run goes on a thread of its own), so
 // rank 0 can tell a rank that died or hangs from one with a long run.
+// A rank given up on that turns out alive at the end (it was stopped and is
+// continued, or was only slow) is sent kStop "bye", even mid-run: it answers
+// kBye, its last message, and finalizes, so the job ends with MPI_Finalize.
 // Records travel as the JSON lines of runs.jsonl: what rank 0 writes is
 // byte for byte what a serial bench writes.
 #include <mpi.h>
@@ -34,7 +37,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using detail::Job;
 
-enum Tag : int { kReady = 1, kJob = 2, kStop = 3, kResult = 4, kError = 5, kBeat = 6 };
+enum Tag : int { kReady = 1, kJob = 2, kStop = 3, kResult = 4, kError = 5, kBeat = 6, kBye = 7 };
 
 // Where a rank runs: its host and process, as it said in its kReady.
 struct Place {
@@ -126,6 +129,7 @@ int serve(const Config& c) {
     }
     const std::string text = receive(*st);
     if (st->MPI_TAG == kStop) {
+      if (text == "bye") send(0, kBye);
       if (text == "exit") {
         // A rank was lost under --enable-recovery: MPI_Finalize could wait
         // for it (bench/mpi.cpp, end_mpi).
@@ -164,6 +168,18 @@ int serve(const Config& c) {
       while (!cv.wait_for(lock, std::chrono::duration<double>(beat_period(c) / 4), [&] { return finished; })) {
         lock.unlock();
         beat();
+        if (const std::optional<MPI_Status> stop = probe(0)) {
+          // Only a rank given up on hears from rank 0 mid-run ("bye"): its
+          // run was re-queued and is done; it is left unfinished.
+          const std::string text = receive(*stop);
+          if (stop->MPI_TAG == kStop && text == "bye") {
+            send(0, kBye);
+            MPI_Finalize();
+            std::cout.flush();
+            std::cerr.flush();
+            _exit(0);
+          }
+        }
         lock.lock();
       }
     }
@@ -244,9 +260,64 @@ class LocalLane {
 struct Rank {
   enum State { starting, idle, busy, lost } state = starting;
   size_t job = 0;
+  bool spoke = false;  // lost: heard from since
   Clock::time_point heard, job_start;
   Place place;
 };
+
+// The bench is done: the lost ranks that are alive (a stopped rank of this
+// host is continued; a slow one speaks again) are told "bye" once heard from,
+// and what they still send is taken up to their kBye (messages of one rank
+// arrive in the order sent, so nothing is left behind); they then finalize
+// with the others and are no longer lost (g_lost_ranks). A rank silent for
+// another rank timeout stays lost (end_mpi). Ending with MPI_Finalize matters:
+// Open MPI 4.1's mpirun, after an MPI_Abort with a stopped rank, crashed in
+// PMIx_server_finalize (2 of 20 tries here) or hung (1 of ~10).
+void revive_lost(std::vector<Rank>& ranks, double rank_timeout_s, std::ostream& progress) {
+  const std::string here = host_name();
+  std::vector<int> waiting;
+  for (size_t r = 1; r < ranks.size(); ++r) {
+    Rank& rank = ranks[r];
+    if (rank.state != Rank::lost) continue;
+    if (rank.place.host == here && rank.place.pid > 0) {
+      const auto pid = static_cast<pid_t>(rank.place.pid);
+      if (kill(pid, 0) != 0) continue;  // died
+      kill(pid, SIGCONT);
+    }
+    waiting.push_back(static_cast<int>(r));
+  }
+  std::vector<bool> told(ranks.size(), false), gone(ranks.size(), false);
+  const auto t0 = Clock::now();
+  size_t left = waiting.size();
+  while (left > 0 && since(t0) < rank_timeout_s) {
+    while (const std::optional<MPI_Status> st = probe(MPI_ANY_SOURCE)) {
+      receive(*st);
+      const auto r = static_cast<size_t>(st->MPI_SOURCE);
+      Rank& rank = ranks[r];
+      if (rank.state != Rank::lost) continue;  // an idle rank's beat
+      rank.spoke = true;
+      if (st->MPI_TAG == kBye && !gone[r]) {
+        gone[r] = true;
+        --left;
+      }
+    }
+    for (const int r : waiting) {
+      const auto i = static_cast<size_t>(r);
+      if (!told[i] && ranks[i].spoke) {
+        send(r, kStop, "bye");
+        told[i] = true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  for (const int r : waiting) {
+    const auto i = static_cast<size_t>(r);
+    if (!gone[i]) continue;
+    // Stays Rank::lost (it is not sent another stop); it finalizes.
+    std::erase_if(g_lost_ranks, [&](const Place& p) { return p.rank == r; });
+    progress << "rank " << r << " (lost) answered again at the end; it ends with the others\n";
+  }
+}
 
 // Rank 0: the scheduler and the only writer.
 int lead(const Config& config, int size, std::ostream& progress) {
@@ -315,7 +386,10 @@ int lead(const Config& config, int size, std::ostream& progress) {
         while (const std::optional<MPI_Status> st = probe(MPI_ANY_SOURCE)) {
           const std::string text = receive(*st);
           Rank& rank = ranks[static_cast<size_t>(st->MPI_SOURCE)];
-          if (rank.state == Rank::lost) continue;  // a late word of a rank given up on
+          if (rank.state == Rank::lost) {  // a late word of a rank given up on: not used
+            rank.spoke = true;
+            continue;
+          }
           rank.heard = Clock::now();
           switch (st->MPI_TAG) {
             case kReady: {
@@ -404,6 +478,7 @@ int lead(const Config& config, int size, std::ostream& progress) {
       MPI_Abort(MPI_COMM_WORLD, 1);
     }
   }
+  revive_lost(ranks, c.rank_timeout_s, progress);
   for (int r = 1; r < size; ++r)
     if (ranks[static_cast<size_t>(r)].state == Rank::idle)
       send(r, kStop, !g_lost_ranks.empty() && recovery() ? "exit" : "finalize");

@@ -272,7 +272,8 @@ TEST(MpiBench, TimeoutKillsTheRunNotTheRank) {
 // A rank that hangs (SIGSTOP) or, under mpirun --enable-recovery, dies: the
 // other ranks go on, rank 0 gives it up after --rank-timeout, its run is
 // re-queued once and done by another rank; the bench completes (status 0:
-// no run lost), events.jsonl and summary.md say which rank was lost.
+// no run lost), events.jsonl and summary.md say which rank was lost; a
+// stopped rank is continued at the end and finalizes with the others.
 class MpiLostRank : public ::testing::TestWithParam<std::tuple<bool, int>> {};
 
 TEST_P(MpiLostRank, RunRequeuedBenchComplete) {
@@ -305,6 +306,11 @@ TEST_P(MpiLostRank, RunRequeuedBenchComplete) {
   EXPECT_FALSE(std::getline(ev, line));
   EXPECT_NE(slurp(out / "summary.md").find("1 ranks were lost"), std::string::npos);
   EXPECT_TRUE(rank_pids(out, 1).empty());  // nothing left running
+  if (sig == SIGSTOP) {
+    // Continued at the end, it finalizes with the others: no MPI_Abort.
+    EXPECT_NE(slurp(c.err).find("rank 1 (lost) answered again"), std::string::npos) << slurp(c.err);
+    EXPECT_EQ(slurp(c.err).find("MPI_ABORT"), std::string::npos) << slurp(c.err);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(HangOrDeath, MpiLostRank,
