@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "problem/arm_kernel.hpp"
 #include "problem/scalar.hpp"
 
 namespace armplan {
@@ -26,59 +27,31 @@ T wrap_angle(const T& a) {
 }
 
 template <typename T>
+void kinematics_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
+                         Vec2<T>* p, T* tau) {
+  if (tau)
+    detail::arm_state<0, true>(robot, q, qd, qdd, p, tau);
+  else
+    detail::arm_state<0, false>(robot, q, qd, qdd, p, tau);
+}
+
+template <typename T>
 void forward_kinematics(const Robot& robot, const T* q, Vec2<T>* p) {
-  using std::cos;
-  using std::sin;
-  T phi(0.0), x(0.0), y(0.0);
-  for (int k = 0; k < robot.dof(); ++k) {
-    phi += q[k];
-    x += robot.lengths[k] * cos(phi);
-    y += robot.lengths[k] * sin(phi);
-    p[k] = {x, y};
-  }
+  kinematics_dynamics<T>(robot, q, nullptr, nullptr, p, nullptr);
 }
 
 template <typename T>
 void inverse_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
                       T* tau) {
-  using std::cos;
-  using std::sin;
-  const int n = robot.dof();
-  // Forward pass: tip accelerations with gravity folded in as an upward
-  // acceleration of the base (a_0 = g e_y).
   constexpr int kStack = 16;
-  Vec2<T> r_stack[kStack], a_stack[kStack];
-  std::vector<Vec2<T>> r_heap, a_heap;
-  Vec2<T>* r = r_stack;
-  Vec2<T>* acc = a_stack;
-  if (n > kStack) {
-    r_heap.resize(n);
-    a_heap.resize(n);
-    r = r_heap.data();
-    acc = a_heap.data();
+  Vec2<T> p_stack[kStack];
+  std::vector<Vec2<T>> p_heap;
+  Vec2<T>* p = p_stack;
+  if (robot.dof() > kStack) {
+    p_heap.resize(robot.dof());
+    p = p_heap.data();
   }
-  T phi(0.0), w(0.0), alpha(0.0);
-  Vec2<T> a{T(0.0), T(robot.gravity)};
-  for (int k = 0; k < n; ++k) {
-    phi += q[k];
-    w += qd[k];
-    alpha += qdd[k];
-    const T c = cos(phi), s = sin(phi);
-    r[k] = {robot.lengths[k] * c, robot.lengths[k] * s};
-    // a_k = a_{k-1} + alpha x r_k + w x (w x r_k)  (planar: alpha*(-ry, rx) - w^2 r)
-    a.x += -alpha * r[k].y - w * w * r[k].x;
-    a.y += alpha * r[k].x - w * w * r[k].y;
-    acc[k] = a;
-  }
-  // Backward pass: F_k = sum_{j>=k} m_j a_j, tau_k = tau_{k+1} + r_k x F_k.
-  Vec2<T> f{T(0.0), T(0.0)};
-  T t(0.0);
-  for (int k = n - 1; k >= 0; --k) {
-    f.x += robot.masses[k] * acc[k].x;
-    f.y += robot.masses[k] * acc[k].y;
-    t += r[k].x * f.y - r[k].y * f.x;
-    tau[k] = t;
-  }
+  kinematics_dynamics(robot, q, qd, qdd, p, tau);
 }
 
 template <typename T>
@@ -139,6 +112,8 @@ T posture_from_task(const Robot& robot, const T& x, const T& y, const T* redunda
 
 #define ARMPLAN_INSTANTIATE(T)                                                        \
   template T wrap_angle<T>(const T&);                                                 \
+  template void kinematics_dynamics<T>(const Robot&, const T*, const T*, const T*,    \
+                                       Vec2<T>*, T*);                                 \
   template void forward_kinematics<T>(const Robot&, const T*, Vec2<T>*);              \
   template void inverse_dynamics<T>(const Robot&, const T*, const T*, const T*, T*);  \
   template T inverse_kinematics_2r<T>(double, double, const T&, const T&, Elbow, T*,  \

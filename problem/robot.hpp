@@ -19,9 +19,11 @@ struct Robot {
   double reach() const;  // sum of the link lengths
 };
 
+// A point or vector in the plane. No default member initializers, so that a
+// scratch array of them costs no zero-fill; `Vec2<double> v{}` is zero.
 template <typename T>
 struct Vec2 {
-  T x{}, y{};
+  T x, y;
 };
 
 // Sign of the elbow angle chosen by inverse kinematics: for the 3R arm the
@@ -46,6 +48,14 @@ T segment_distance2(const Vec2<T>& a, const Vec2<T>& b, double cx, double cy) {
   const T px = a.x + u * dx - cx, py = a.y + u * dy - cy;
   return px * px + py * py;
 }
+
+// The state of the arm at one instant from one sine/cosine pair per joint:
+// the joint end points p (n entries) and, when tau is not null, the inverse
+// dynamics as inverse_dynamics computes it (same operations, same bits).
+// The sampling kernel of the criteria and the smooth form calls this.
+template <typename T>
+void kinematics_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
+                         Vec2<T>* p, T* tau);
 
 // Inverse dynamics by recursive Newton-Euler for point masses at the tips:
 // tau = M(q) qdd + C(q, qd) qd + G(q). Cost O(n).

@@ -63,17 +63,6 @@ T Trajectory<T>::total_duration() const {
 }
 
 template <typename T>
-void Trajectory<T>::evaluate(int segment, const T& t, T* q, T* qd, T* qdd) const {
-  for (int j = 0; j < joints_; ++j) {
-    const auto& c = coeffs_[segment * joints_ + j];
-    if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-    if (qd)
-      qd[j] = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
-    if (qdd) qdd[j] = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
-  }
-}
-
-template <typename T>
 void Trajectory<T>::evaluate_at(const T& t, T* q, T* qd, T* qdd) const {
   T local = t;
   if (value_of(local) < 0.0) local = T(0.0);

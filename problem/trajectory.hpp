@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace armplan {
@@ -36,8 +37,31 @@ class Trajectory {
   T total_duration() const;
 
   // Position, velocity, acceleration of every joint at local time t of a
-  // segment (any of the outputs may be null).
-  void evaluate(int segment, const T& t, T* q, T* qd, T* qdd) const;
+  // segment (any of the outputs may be null). Inline, as the innermost call
+  // of every evaluation; a quartic segment is evaluated as a quartic (its c5
+  // is zero: the same values as the quintic form, bit for bit).
+  // N: the number of joints if known at compile time (0: any).
+  template <int N = 0>
+  void evaluate(int segment, const T& t, T* q, T* qd, T* qdd) const {
+    const int n = N > 0 ? N : joints_;
+    const std::array<T, 6>* cs = &coeffs_[static_cast<std::size_t>(segment) * n];
+    if (segment + 1 == segments()) {
+      for (int j = 0; j < n; ++j) {
+        const std::array<T, 6>& c = cs[j];
+        if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+        if (qd)
+          qd[j] = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
+        if (qdd) qdd[j] = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+      }
+      return;
+    }
+    for (int j = 0; j < n; ++j) {
+      const std::array<T, 6>& c = cs[j];
+      if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])));
+      if (qd) qd[j] = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4])));
+      if (qdd) qdd[j] = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4]));
+    }
+  }
   // The same at global time t in [0, total_duration()] (clamped).
   void evaluate_at(const T& t, T* q, T* qd, T* qdd) const;
 

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
+#include "problem/arm_kernel.hpp"
 #include "problem/scalar.hpp"
 
 namespace armplan {
@@ -48,47 +50,68 @@ void for_each_sample(const Trajectory<T>& traj, int per_segment, Fn&& fn) {
   }
 }
 
-// The state of the arm at one sample.
-template <typename T>
+// The state of the arm at one sample; N: joints known at compile time (0: any).
+template <typename T, int N>
 struct SampleState {
   int segment = 0;
-  T t{}, time{};                      // local time on the segment, global time
-  std::vector<T> q, qd, qdd, tau;     // tau: only when dynamics were asked for
-  std::vector<Vec2<T>> p;             // joint end points p_1..p_n
+  T t{}, time{};                       // local time on the segment, global time
+  detail::Values<T, N> q, qd, qdd, tau;  // tau: only when dynamics were asked for
+  detail::Values<Vec2<T>, N> p;        // joint end points p_1..p_n
+  detail::Values<T, N> q_prev;         // q at the previous sample (when !first)
+  bool first = true;                   // the first sample of the trajectory
 };
 
 // The one sampling kernel: `per_segment` samples per segment (for_each_sample)
 // with the trajectory, the forward kinematics and, when `dynamics`, the
-// inverse dynamics evaluated; fn(const SampleState<T>&). Criteria,
+// inverse dynamics evaluated; fn(const SampleState<T, N>&). Criteria,
 // verification, dense samples and the smooth form are reductions over it.
-template <typename T, typename Fn>
+template <int N, typename T, typename Fn>
 void for_each_state(const Robot& robot, const Trajectory<T>& traj, int per_segment,
                     bool dynamics, Fn&& fn) {
   const int n = traj.joints();
-  SampleState<T> st;
-  st.q.resize(n);
-  st.qd.resize(n);
-  st.qdd.resize(n);
-  st.tau.resize(n);
-  st.p.resize(n);
+  SampleState<T, N> st;
+  for (auto* v : {&st.q, &st.qd, &st.qdd, &st.tau, &st.q_prev}) detail::size_to<T, N>(*v, n);
+  detail::size_to<Vec2<T>, N>(st.p, n);
   for_each_sample(traj, per_segment, [&](int seg, const T& t, const T& time) {
     st.segment = seg;
     st.t = t;
     st.time = time;
-    traj.evaluate(seg, t, st.q.data(), st.qd.data(), st.qdd.data());
-    if (dynamics) inverse_dynamics(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.tau.data());
-    forward_kinematics(robot, st.q.data(), st.p.data());
+    if (dynamics) {
+      traj.template evaluate<N>(seg, t, st.q.data(), st.qd.data(), st.qdd.data());
+      detail::arm_state<N, true>(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
+                                 st.tau.data());
+    } else {
+      traj.template evaluate<N>(seg, t, st.q.data(), nullptr, nullptr);
+      detail::arm_state<N, false>(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
+                                  st.tau.data());
+    }
     fn(st);
+    st.q_prev = st.q;
+    st.first = false;
   });
 }
 
-// Visits every (obstacle, link) pair of a posture in the constraint order:
-// fn(obstacle, link, squared distance from the obstacle's centre to the link).
-template <typename T, typename Fn>
-void for_each_link_obstacle(const std::vector<Circle>& obstacles, const std::vector<Vec2<T>>& p,
-                            Fn&& fn) {
+// fn(std::integral_constant<int, N>) with N the number of joints if it is
+// one the kernels are unrolled for (2, 3, 4), else 0.
+template <typename Fn>
+void with_joints(int n, Fn&& fn) {
+  switch (n) {
+    case 2: fn(std::integral_constant<int, 2>{}); break;
+    case 3: fn(std::integral_constant<int, 3>{}); break;
+    case 4: fn(std::integral_constant<int, 4>{}); break;
+    default: fn(std::integral_constant<int, 0>{}); break;
+  }
+}
+
+// Visits every (obstacle, link) pair of a posture (p: the joint end points)
+// in the constraint order: fn(obstacle, link, squared distance from the
+// obstacle's centre to the link).
+template <typename P, typename Fn>
+void for_each_link_obstacle(const std::vector<Circle>& obstacles, const P& p, Fn&& fn) {
+  using V = std::decay_t<decltype(p[0])>;
+  using T = decltype(V::x);
   for (size_t o = 0; o < obstacles.size(); ++o) {
-    Vec2<T> base{T(0.0), T(0.0)};
+    V base{T(0.0), T(0.0)};
     for (size_t k = 0; k < p.size(); ++k) {
       fn(static_cast<int>(o), static_cast<int>(k),
          segment_distance2(base, p[k], obstacles[o].x, obstacles[o].y));
@@ -183,19 +206,18 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
     return c;
   }
   const Trajectory<double> traj = make_trajectory(layout_, d);
-  std::vector<double> q_prev(n);
   Vec2<double> tip_prev{};
-  bool first = true;
   double worst_over = -kInf;  // max of |tau_i| - (1 + tol) tau_i,max
-  for_each_state(s.robot, traj, s.samples_per_segment, true, [&](const SampleState<double>& st) {
+  with_joints(n, [&](auto N) {
+  for_each_state<N.value>(s.robot, traj, s.samples_per_segment, true, [&](const auto& st) {
     for (int i = 0; i < n; ++i) {
       const double limit = s.robot.torque_limits[i];
       const double excess = std::abs(st.tau[i]) - limit;
       c.f_ot += std::max(0.0, excess);
       worst_over = std::max(worst_over, excess - s.torque_tolerance * limit);
     }
-    if (!first) {
-      for (int i = 0; i < n; ++i) c.f_q += std::abs(st.q[i] - q_prev[i]);
+    if (!st.first) {
+      for (int i = 0; i < n; ++i) c.f_q += std::abs(st.q[i] - st.q_prev[i]);
       c.f_c += std::hypot(st.p[n - 1].x - tip_prev.x, st.p[n - 1].y - tip_prev.y);
     }
     for_each_link_obstacle(s.obstacles, st.p, [&](int o, int, double d2) {
@@ -205,9 +227,8 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
         c.penetration += r - std::sqrt(d2);
       }
     });
-    q_prev = st.q;
     tip_prev = st.p[n - 1];
-    first = false;
+  });
   });
   c.torque_over = worst_over > 0;
   const double* w = s.weights;
@@ -250,7 +271,7 @@ Verification TrajectoryProblem::verify(const double* x) const {
     if (!(t > 0) || !std::isfinite(t)) return v;
   const Trajectory<double> traj = make_trajectory(layout_, d);
   v.peak_torque_ratio = 0;
-  for_each_state(s.robot, traj, s.verify_samples_per_segment, true, [&](const SampleState<double>& st) {
+  for_each_state<0>(s.robot, traj, s.verify_samples_per_segment, true, [&](const auto& st) {
     ++v.samples;
     for (int i = 0; i < n; ++i) {
       const double r = std::abs(st.tau[i]) / s.robot.torque_limits[i];
@@ -275,7 +296,7 @@ std::vector<Sample> TrajectoryProblem::dense_samples(const double* x) const {
   const Decoded<double> d = decode(s, layout_, x);
   if (!(std::abs(d.elbow_cosine) <= 1.0)) return out;
   const Trajectory<double> traj = make_trajectory(layout_, d);
-  for_each_state(s.robot, traj, s.verify_samples_per_segment, true, [&](const SampleState<double>& st) {
+  for_each_state<0>(s.robot, traj, s.verify_samples_per_segment, true, [&](const auto& st) {
     out.push_back({st.time, st.q, st.qd, st.qdd, st.tau, st.p[n - 1].x, st.p[n - 1].y});
   });
   return out;
@@ -298,16 +319,15 @@ void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) c
   const Decoded<T> d = decode(s, layout_, x);
   const Trajectory<T> traj = make_trajectory(layout_, d);
   const ConstraintLayout rows = constraint_layout();
-  std::vector<T> q_prev(n);
   Vec2<T> tip_prev{};
   T travel(0.0), length(0.0);
-  bool first = true;
   int sample = 0;
-  for_each_state(s.robot, traj, s.samples_per_segment, constraints != nullptr,
-                 [&](const SampleState<T>& st) {
-    if (!first) {
+  with_joints(n, [&](auto N) {
+  for_each_state<N.value>(s.robot, traj, s.samples_per_segment, constraints != nullptr,
+                          [&](const auto& st) {
+    if (!st.first) {
       for (int i = 0; i < n; ++i) {
-        const T dq = st.q[i] - q_prev[i];
+        const T dq = st.q[i] - st.q_prev[i];
         travel += sqrt(dq * dq + e2) - e;
       }
       const T dx = st.p[n - 1].x - tip_prev.x, dy = st.p[n - 1].y - tip_prev.y;
@@ -323,10 +343,9 @@ void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) c
         constraints[rows.clearance(sample, o, k)] = 1.0 - d2 / (R * R);
       });
     }
-    q_prev = st.q;
     tip_prev = st.p[n - 1];
-    first = false;
     ++sample;
+  });
   });
   if (constraints) constraints[rows.reach()] = d.elbow_cosine * d.elbow_cosine - 1.0;
   *objective = s.weights[1] * travel + s.weights[2] * length +

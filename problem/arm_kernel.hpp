@@ -1,0 +1,99 @@
+// The per-sample kernel of the arm, inline: one sine/cosine pair per joint
+// gives the joint end points and (optionally) the inverse dynamics by
+// recursive Newton-Euler. N is the number of joints when known at compile
+// time (the sampling loops of trajectory_problem.cpp are instantiated for
+// 2, 3 and 4 joints, so the loops unroll and the state stays in registers),
+// 0 for any number. Internal to problem/ (robot.cpp and
+// trajectory_problem.cpp include it); the public entry points are
+// forward_kinematics, inverse_dynamics and kinematics_dynamics (robot.hpp).
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <array>
+#include <cmath>
+#include <type_traits>
+#include <vector>
+
+#include "problem/robot.hpp"
+#include "problem/scalar.hpp"
+
+namespace armplan::detail {
+
+// n values of T: a std::array when N is known, else a std::vector.
+template <typename T, int N>
+using Values = std::conditional_t<N == 0, std::vector<T>, std::array<T, N>>;
+
+template <typename T, int N>
+void size_to(Values<T, N>& v, int n) {
+  if constexpr (N == 0) v.resize(static_cast<size_t>(n));
+}
+
+// sin and cos of one angle: one call to the C library for double (glibc's
+// sincos gives sin's and cos' bits), one pair of values shared by both
+// derivatives for a Jet.
+inline void sin_cos(double a, double* s, double* c) { ::sincos(a, s, c); }
+inline void sin_cos(const Jet& a, Jet* s, Jet* c) {
+  double sa, ca;
+  ::sincos(a.a, &sa, &ca);
+  *s = Jet(sa, ca * a.v);
+  *c = Jet(ca, -sa * a.v);
+}
+
+// p: the joint end points (n); tau (n) only when `dynamics`, then qd and qdd
+// are read. Gravity acts along -y, folded in as an upward acceleration of the
+// base (a_0 = g e_y).
+template <int N, bool dynamics, typename T>
+inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd, Vec2<T>* p,
+                      T* tau) {
+  const int n = N > 0 ? N : robot.dof();
+  const double* lengths = robot.lengths.data();
+  const double* masses = robot.masses.data();
+  // Link vectors r_k and tip accelerations a_k for the backward pass; not
+  // zero-filled (Vec2 has no default member initializers).
+  Values<Vec2<T>, N> r, acc;
+  size_to<Vec2<T>, N>(r, n);
+  if constexpr (dynamics) size_to<Vec2<T>, N>(acc, n);
+  T phi = q[0], s, c;
+  [[maybe_unused]] T w, alpha;
+  [[maybe_unused]] Vec2<T> a{T(0.0), T(robot.gravity)};
+  if constexpr (dynamics) {
+    w = qd[0];
+    alpha = qdd[0];
+  }
+  for (int k = 0; k < n; ++k) {
+    if (k > 0) {
+      phi += q[k];
+      if constexpr (dynamics) {
+        w += qd[k];
+        alpha += qdd[k];
+      }
+    }
+    sin_cos(phi, &s, &c);
+    r[k] = {lengths[k] * c, lengths[k] * s};
+    if (k == 0)
+      p[0] = r[0];
+    else
+      p[k] = {p[k - 1].x + r[k].x, p[k - 1].y + r[k].y};
+    if constexpr (dynamics) {
+      // a_k = a_{k-1} + alpha x r_k + w x (w x r_k)  (planar: alpha*(-ry, rx) - w^2 r)
+      a.x += -alpha * r[k].y - w * w * r[k].x;
+      a.y += alpha * r[k].x - w * w * r[k].y;
+      acc[k] = a;
+    }
+  }
+  if constexpr (dynamics) {
+    // Backward pass: F_k = sum_{j>=k} m_j a_j, tau_k = tau_{k+1} + r_k x F_k.
+    Vec2<T> f{masses[n - 1] * acc[n - 1].x, masses[n - 1] * acc[n - 1].y};
+    T t = r[n - 1].x * f.y - r[n - 1].y * f.x;
+    tau[n - 1] = t;
+    for (int k = n - 2; k >= 0; --k) {
+      f.x += masses[k] * acc[k].x;
+      f.y += masses[k] * acc[k].y;
+      t += r[k].x * f.y - r[k].y * f.x;
+      tau[k] = t;
+    }
+  }
+}
+
+}  // namespace armplan::detail
