@@ -27,7 +27,7 @@ T wrap_angle(const T& a) {
 }
 
 template <typename T>
-void kinematics_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
+[[gnu::flatten]] void kinematics_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
                          Vec2<T>* p, T* tau) {
   if (tau)
     detail::arm_state<0, true>(robot, q, qd, qdd, p, tau);

@@ -53,6 +53,11 @@ Trajectory<T>::Trajectory(int joints, int via_points, const T* q_start, const T*
     coeffs_[via_points * joints_ + j] = quintic_coefficients(
         p, v, acc, q_final[j], T(0.0), T(0.0), durations_[via_points]);
   }
+  derivs_.resize(coeffs_.size());
+  for (size_t i = 0; i < coeffs_.size(); ++i) {
+    const std::array<T, 6>& c = coeffs_[i];
+    derivs_[i] = {2.0 * c[2], 3.0 * c[3], 4.0 * c[4], 6.0 * c[3], 12.0 * c[4]};
+  }
 }
 
 template <typename T>
@@ -60,6 +65,11 @@ T Trajectory<T>::total_duration() const {
   T sum(0.0);
   for (const T& d : durations_) sum += d;
   return sum;
+}
+
+template <typename T>
+[[gnu::flatten]] void Trajectory<T>::evaluate_jet(int segment, const T& t, T* q, T* qd, T* qdd) const {
+  evaluate_inline<0>(segment, t, q, qd, qdd);
 }
 
 template <typename T>

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 namespace armplan {
@@ -41,27 +42,42 @@ class Trajectory {
   // of every evaluation; a quartic segment is evaluated as a quartic (its c5
   // is zero: the same values as the quintic form, bit for bit).
   // N: the number of joints if known at compile time (0: any).
+  // For a Jet it is out of line (evaluate_jet, trajectory.cpp, flattened):
+  // inlined into the big sampling loops of the smooth form, GCC left Eigen's
+  // Jet operations as calls (3x slower).
   template <int N = 0>
   void evaluate(int segment, const T& t, T* q, T* qd, T* qdd) const {
+    if constexpr (!std::is_same_v<T, double>) {
+      evaluate_jet(segment, t, q, qd, qdd);
+    } else {
+      evaluate_inline<N>(segment, t, q, qd, qdd);
+    }
+  }
+  void evaluate_jet(int segment, const T& t, T* q, T* qd, T* qdd) const;
+  template <int N = 0>
+  void evaluate_inline(int segment, const T& t, T* q, T* qd, T* qdd) const {
     const int n = N > 0 ? N : joints_;
     const std::array<T, 6>* cs = &coeffs_[static_cast<std::size_t>(segment) * n];
+    const std::array<T, 5>* ds = &derivs_[static_cast<std::size_t>(segment) * n];
     if (segment + 1 == segments()) {
       for (int j = 0; j < n; ++j) {
         const std::array<T, 6>& c = cs[j];
+        const std::array<T, 5>& d = ds[j];
         if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-        if (qd)
-          qd[j] = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4] + t * 5.0 * c[5])));
-        if (qdd) qdd[j] = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4] + t * 20.0 * c[5]));
+        if (qd) qd[j] = c[1] + t * (d[0] + t * (d[1] + t * (d[2] + t * 5.0 * c[5])));
+        if (qdd) qdd[j] = d[0] + t * (d[3] + t * (d[4] + t * 20.0 * c[5]));
       }
       return;
     }
     for (int j = 0; j < n; ++j) {
       const std::array<T, 6>& c = cs[j];
+      const std::array<T, 5>& d = ds[j];
       if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])));
-      if (qd) qd[j] = c[1] + t * (2.0 * c[2] + t * (3.0 * c[3] + t * (4.0 * c[4])));
-      if (qdd) qdd[j] = 2.0 * c[2] + t * (6.0 * c[3] + t * (12.0 * c[4]));
+      if (qd) qd[j] = c[1] + t * (d[0] + t * (d[1] + t * d[2]));
+      if (qdd) qdd[j] = d[0] + t * (d[3] + t * d[4]);
     }
   }
+
   // The same at global time t in [0, total_duration()] (clamped).
   void evaluate_at(const T& t, T* q, T* qd, T* qdd) const;
 
@@ -74,6 +90,9 @@ class Trajectory {
   int joints_;
   std::vector<T> durations_;
   std::vector<std::array<T, 6>> coeffs_;  // [segment][joint]
+  // The products evaluate() needs: 2 c2, 3 c3, 4 c4 (velocity), 6 c3, 12 c4
+  // (acceleration); the same products as written out, so the same bits.
+  std::vector<std::array<T, 5>> derivs_;  // [segment][joint]
 };
 
 }  // namespace armplan

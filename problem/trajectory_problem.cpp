@@ -76,14 +76,23 @@ void for_each_state(const Robot& robot, const Trajectory<T>& traj, int per_segme
     st.segment = seg;
     st.t = t;
     st.time = time;
-    if (dynamics) {
+    if (dynamics)
       traj.template evaluate<N>(seg, t, st.q.data(), st.qd.data(), st.qdd.data());
-      detail::arm_state<N, true>(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
-                                 st.tau.data());
-    } else {
+    else
       traj.template evaluate<N>(seg, t, st.q.data(), nullptr, nullptr);
-      detail::arm_state<N, false>(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
-                                  st.tau.data());
+    if constexpr (std::is_same_v<T, double>) {
+      if (dynamics)
+        detail::arm_state<N, true>(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
+                                   st.tau.data());
+      else
+        detail::arm_state<N, false, T>(robot, st.q.data(), nullptr, nullptr, st.p.data(), nullptr);
+    } else {
+      // Out of line for a Jet (flattened in robot.cpp): inlined into the
+      // sampling loops, GCC's inlining limits left Eigen's Jet operations as
+      // calls (4.6x slower); with smooth_value flattened it was 10% slower
+      // than this.
+      kinematics_dynamics(robot, st.q.data(), st.qd.data(), st.qdd.data(), st.p.data(),
+                          dynamics ? st.tau.data() : nullptr);
     }
     fn(st);
     st.q_prev = st.q;
@@ -92,9 +101,13 @@ void for_each_state(const Robot& robot, const Trajectory<T>& traj, int per_segme
 }
 
 // fn(std::integral_constant<int, N>) with N the number of joints if it is
-// one the kernels are unrolled for (2, 3, 4), else 0.
-template <typename Fn>
+// one the kernels are unrolled for (2, 3, 4), else 0; always 0 for a Jet.
+template <typename T, typename Fn>
 void with_joints(int n, Fn&& fn) {
+  if constexpr (!std::is_same_v<T, double>) {
+    fn(std::integral_constant<int, 0>{});
+    return;
+  }
   switch (n) {
     case 2: fn(std::integral_constant<int, 2>{}); break;
     case 3: fn(std::integral_constant<int, 3>{}); break;
@@ -208,7 +221,7 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
   const Trajectory<double> traj = make_trajectory(layout_, d);
   Vec2<double> tip_prev{};
   double worst_over = -kInf;  // max of |tau_i| - (1 + tol) tau_i,max
-  with_joints(n, [&](auto N) {
+  with_joints<double>(n, [&](auto N) {
   for_each_state<N.value>(s.robot, traj, s.samples_per_segment, true, [&](const auto& st) {
     for (int i = 0; i < n; ++i) {
       const double limit = s.robot.torque_limits[i];
@@ -310,7 +323,8 @@ std::vector<Sample> TrajectoryProblem::dense_samples(const double* x) const {
 // from the obstacle's centre to the link segment); last, the reach constraint
 // c^2 - 1 on the cosine of the final posture's elbow.
 template <typename T>
-void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) const {
+// Flattened: every Jet operation inlined (Eigen's otherwise stay calls).
+[[gnu::flatten]] void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) const {
   using std::sqrt;
   const Scenario& s = scenario_;
   const int n = layout_.joints;
@@ -322,7 +336,7 @@ void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) c
   Vec2<T> tip_prev{};
   T travel(0.0), length(0.0);
   int sample = 0;
-  with_joints(n, [&](auto N) {
+  with_joints<T>(n, [&](auto N) {
   for_each_state<N.value>(s.robot, traj, s.samples_per_segment, constraints != nullptr,
                           [&](const auto& st) {
     if (!st.first) {
