@@ -5,6 +5,7 @@ add_library(armplan_problem
   files.cpp
   problem.cpp
   evaluation_log.cpp
+  workers.cpp
   robot.cpp
   trajectory.cpp
   scenario.cpp
@@ -12,7 +13,7 @@ add_library(armplan_problem
   trajectory_problem.cpp)
 add_library(armplan::problem ALIAS armplan_problem)
 target_include_directories(armplan_problem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 # Ceres' header-only Jet (ceres/jet.h) is the autodiff scalar of the problem:
 # its headers, not its library (only adapters/ceres links Ceres).
 get_target_property(ARMPLAN_CERES_INCLUDES Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)

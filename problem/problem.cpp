@@ -1,7 +1,5 @@
 #include "problem/problem.hpp"
 
-#include <omp.h>
-
 #include <array>
 #include <cmath>
 #include <exception>
@@ -10,6 +8,7 @@
 #include "problem/clock.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/numbers.hpp"
+#include "problem/workers.hpp"
 
 namespace armplan {
 namespace {
@@ -103,22 +102,8 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
     if (log) LogAccess::put(r, i, CallKind::fitness, s, nullptr);
     f[i] = s.fitness;
   };
-  if (threads <= 1) {
-    for (long i = 0; i < count; ++i) one(i);
-    return f;
-  }
-  // An exception may not leave an OpenMP region: keep the first, rethrow after.
-  std::exception_ptr error;
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 4)
-  for (long i = 0; i < count; ++i) {
-    try {
-      one(i);
-    } catch (...) {
-#pragma omp critical(armplan_batch_error)
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
+  // Each point's result goes to its own slot: the same for any thread count.
+  parallel_for(count, threads, 4, one);
   return f;
 }
 

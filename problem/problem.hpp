@@ -65,7 +65,7 @@ class Problem {
   double fitness(const double* x) const;
   double fitness(const std::vector<double>& x) const { return fitness(x.data()); }
 
-  // The paper fitness of every point, evaluated on `threads` threads (OpenMP)
+  // The paper fitness of every point, evaluated on `threads` threads (workers.hpp)
   // and counted and logged in input order, so that counts, log and results
   // are the same for any number of threads (cf. pagmo's batch_fitness).
   std::vector<double> fitness_batch(const std::vector<std::vector<double>>& xs,

@@ -23,7 +23,7 @@ PACKAGES=(g++ cmake make pkg-config
 
 # The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
 # runtimes and its OpenMP.
-ASAN_PACKAGES=(clang libclang-rt-14-dev libomp-dev)
+ASAN_PACKAGES=(clang libclang-rt-14-dev)
 
 install() {
   local missing=()
@@ -61,24 +61,22 @@ case "${1:-}" in
     ;;
   tsan)
     install "${ASAN_PACKAGES[@]}"
-    # clang and its OpenMP (libomp) with Archer, libomp's TSan tool
-    # (OMP_TOOL_LIBRARIES): TSan sees the OpenMP synchronization of the GA's
-    # parallel loops (with GCC's libgomp every parallel region's barrier is
-    # invisible to it: 26 false reports counted in one GA solve). tests/tsan.supp
-    # holds the one false positive left, inside libomp itself, and why.
+    # The GA's parallel evaluation is a pool of std::threads (problem/workers.cpp):
+    # TSan sees all of its synchronization (with OpenMP it needed libomp's
+    # Archer, and with GCC's libgomp every barrier was invisible to it).
+    # tests/tsan.supp would hold a false positive with its reason (none now).
     CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
       -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF >/dev/null
     cmake --build build-tsan -j"$(nproc)" --target armplan
     out=$(mktemp -d)
-    export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so
     # A report makes the process (or the worker process, and with it the
     # bench) exit non-zero (TSan's exitcode 66).
     export TSAN_OPTIONS="halt_on_error=0 history_size=2 suppressions=$PWD/tests/tsan.supp"
     build-tsan/bin/armplan bench \
       --scenarios paper-free,paper-obstacle --solvers "ga,ceres:lbfgs,ipopt,ga>ipopt,nlopt:LD_SLSQP,pagmo:sade" \
       --seeds 2 --budget 600 --jobs 2 --out "$out/bench" >/dev/null
-    # One run on two threads: the GA's OpenMP evaluation, then a gradient polish.
+    # One run on two threads: the GA's parallel evaluation, then a gradient polish.
     build-tsan/bin/armplan solve --scenario paper-obstacle --solver "ga>ceres:lbfgs" --threads 2 \
       --budget 2000 --out "$out/solve" >/dev/null
     rm -rf "$out"
