@@ -5,8 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include "adapters/solvers.hpp"
 #include "bench/bench.hpp"
 #include "ga/ga.hpp"
+#include "optimizers/chain.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/robot.hpp"
 #include "problem/trajectory_problem.hpp"
@@ -106,17 +108,38 @@ void BM_SmoothFiniteDifferences(benchmark::State& st) {
 }
 BENCHMARK(BM_SmoothFiniteDifferences);
 
-// GA generations of 200 offspring on one thread: a run of 10 generations
-// (plus its initial population of 200), items = generations.
+// GA generations of 200 offspring on 1 or 2 threads (the argument): a run of
+// 10 generations (plus its initial population of 200), items = generations.
+// Real time and the process' CPU time (all threads): with idle workers that
+// sleep, 2 threads should cost about the CPU of 1.
 void BM_GaGenerations(benchmark::State& st) {
   const auto& p = problem();
   RunOptions o;
   o.budget = 200 + 10 * 200;
-  o.threads = 1;
+  o.threads = static_cast<int>(st.range(0));
   for (auto _ : st) benchmark::DoNotOptimize(GeneticAlgorithm().minimize(p, o).f);
   st.SetItemsProcessed(st.iterations() * 10);
 }
-BENCHMARK(BM_GaGenerations)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GaGenerations)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
+// One Ipopt polish as in ga>ipopt (its default budget) from the GA's best of
+// paper-obstacle, seed 1 (the GA run once, outside the timing).
+void BM_IpoptPolish(benchmark::State& st) {
+  const auto& p = problem();
+  RunOptions ga;
+  ga.seed = 1;
+  RunOptions o;
+  o.x0 = GeneticAlgorithm().minimize(p, ga).x;
+  const std::unique_ptr<Optimizer> ipopt = make_solver(default_registry(), "ipopt");
+  long calls = 0;
+  for (auto _ : st) {
+    const Result r = ipopt->minimize(p, o);
+    calls = r.evaluations.objective;
+    benchmark::DoNotOptimize(r.f);
+  }
+  st.counters["objective_calls"] = static_cast<double>(calls);
+}
+BENCHMARK(BM_IpoptPolish)->Unit(benchmark::kMillisecond);
 
 void BM_NewtonEuler3(benchmark::State& st) {
   const Robot& r = problem().scenario().robot;
