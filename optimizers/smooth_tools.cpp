@@ -66,6 +66,38 @@ double quadratic_penalty(SmoothCache& cache, const double* x, double mu, double*
   return value;
 }
 
+std::vector<double> lagrangian_hessian(const Problem& p, const double* x, double w,
+                                       const double* lambda) {
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> xs(x, x + n), g(n), c(m), J(static_cast<size_t>(n) * m), gp(n), gm(n);
+  std::vector<double> H(static_cast<size_t>(n) * n);
+  auto gradient_at = [&](std::vector<double>& out) {
+    double f;
+    p.smooth(xs.data(), &f, g.data(), c.data(), J.data());
+    for (int i = 0; i < n; ++i) {
+      double v = w * g[i];
+      for (int r = 0; r < m; ++r) v += lambda[r] * J[static_cast<size_t>(r) * n + i];
+      out[i] = v;
+    }
+  };
+  for (int i = 0; i < n; ++i) {
+    const double h = 1e-5 * std::max(1.0, std::abs(x[i]));
+    const double hi = std::min(x[i] + h, p.upper()[i]), lo = std::max(x[i] - h, p.lower()[i]);
+    xs[i] = hi;
+    gradient_at(gp);
+    xs[i] = lo;
+    gradient_at(gm);
+    xs[i] = x[i];
+    for (int j = 0; j < n; ++j) H[static_cast<size_t>(i) * n + j] = (gp[j] - gm[j]) / (hi - lo);
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < i; ++j) {
+      const double v = 0.5 * (H[static_cast<size_t>(i) * n + j] + H[static_cast<size_t>(j) * n + i]);
+      H[static_cast<size_t>(i) * n + j] = H[static_cast<size_t>(j) * n + i] = v;
+    }
+  return H;
+}
+
 Archive::Archive(const Problem& p, int capacity, double radius)
     : lo_(p.lower()), capacity_(capacity), radius_(radius) {
   for (int i = 0; i < p.dimension(); ++i)

@@ -40,6 +40,14 @@ class SmoothCache {
 // P(x) = F(x) + mu sum_i max(0, c_i(x))^2 and its gradient (may be null).
 double quadratic_penalty(SmoothCache& cache, const double* x, double mu, double* gradient);
 
+// The Hessian of the Lagrangian L = w F + sum_r lambda_r c_r at x (n x n, row
+// major, symmetrized) by central differences of its exact gradient
+// w grad F + J^T lambda: 2n derivative calls of the problem, counted and
+// logged like any other; step h_i = 1e-5 max(1, |x_i|), moved inside the
+// bounds when x_i is at one (a one-sided difference then).
+std::vector<double> lagrangian_hessian(const Problem& p, const double* x, double w,
+                                       const double* lambda);
+
 // Up to `capacity` good points that differ pairwise by more than `radius` in
 // the bound-normalised infinity norm; a point near a better one is dropped, a
 // point better than its near neighbours replaces them.

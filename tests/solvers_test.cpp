@@ -8,6 +8,7 @@
 #include <cmath>
 #include <atomic>
 #include <map>
+#include <tuple>
 
 #include "optimizers/smooth_tools.hpp"
 #include "problem/evaluation_log.hpp"
@@ -251,6 +252,51 @@ TEST(Chain, BudgetSplitAndStageBudgets) {
 }
 
 // The flagship: the GA's best polished by Ipopt, 5 seeds per scenario.
+// The Lagrangian's Hessian by differences of exact gradients against the
+// closed form of DiskRosenbrock: w [[2 - 400 (y - x^2) + 800 x^2, -400 x],
+// [-400 x, 200]] + 2 lambda I; 2n = 4 derivative calls, counted.
+TEST(LagrangianHessian, DifferencesOfGradientsMatchTheClosedForm) {
+  const DiskRosenbrock p;
+  for (const auto& [x, y, w, lambda] : std::vector<std::tuple<double, double, double, double>>{
+           {0.3, -0.7, 1.0, 0.0}, {1.2, 0.9, 0.5, 3.0}, {-1.1, 1.4, 2.0, 0.25}}) {
+    const double pt[2] = {x, y}, lam[1] = {lambda};
+    const EvalCounts before = p.counts();
+    const std::vector<double> H = lagrangian_hessian(p, pt, w, lam);
+    EXPECT_EQ((p.counts() - before).jacobian, 4);
+    const double exact[4] = {w * (2 - 400 * (y - x * x) + 800 * x * x) + 2 * lambda, w * (-400 * x),
+                             w * (-400 * x), w * 200 + 2 * lambda};
+    for (int k = 0; k < 4; ++k)
+      EXPECT_NEAR(H[k], exact[k], 1e-6 * std::max(1.0, std::abs(exact[k]))) << k << " at " << x << ", " << y;
+  }
+}
+
+// Ipopt with hessian=differences: the optimum of DiskRosenbrock, and on the
+// paper's obstacle scenario, from the GA's best, a verified polish as good as
+// the L-BFGS one (same basin, 1e-7) in fewer iterations' worth of linear
+// algebra (not timed here: bench/README.md).
+TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) {
+  const DiskRosenbrock d;
+  RunOptions o;
+  o.budget = 2000;
+  o.x0 = std::vector<double>{-1.0, 0.5};
+  const Result r = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "differences"}});
+  // The contract's tolerance for Ipopt (the optimum is on the disk's edge,
+  // which the interior point approaches from inside).
+  EXPECT_LT(r.f, 1e-5) << r.message;
+  EXPECT_NEAR(r.x[0], 1.0, 1e-3);
+  EXPECT_NEAR(r.x[1], 1.0, 1e-3);
+  EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  RunOptions ga;
+  ga.seed = 1;
+  RunOptions polish;
+  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish);
+  const Result diff = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "differences"}});
+  EXPECT_TRUE(p.verify(diff.x.data()).feasible);
+  EXPECT_LE(diff.f, lbfgs.f + 1e-7) << diff.message;
+}
+
 TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   const std::map<std::string, double> paper = {{"paper-free", 13.14}, {"paper-obstacle", 25.63}};
   for (const auto& [scenario, table1] : paper) {

@@ -24,15 +24,17 @@ using Ipopt::Number;
 
 class Nlp final : public Ipopt::TNLP {
  public:
-  Nlp(const Problem& p, std::vector<double> x0, long budget, std::function<long()> used)
-      : p_(p), cache_(p), x0_(std::move(x0)), budget_(budget), used_(std::move(used)) {}
+  Nlp(const Problem& p, std::vector<double> x0, long budget, std::function<long()> used,
+      bool hessian_by_differences)
+      : p_(p), cache_(p), x0_(std::move(x0)), budget_(budget), used_(std::move(used)),
+        differences_(hessian_by_differences) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
     n = p_.dimension();
     m = p_.num_constraints();
     nnz_jac = n * m;  // dense
-    nnz_h = 0;        // limited-memory Hessian
+    nnz_h = differences_ ? n * (n + 1) / 2 : 0;  // lower triangle, or L-BFGS
     style = TNLP::C_STYLE;
     return true;
   }
@@ -82,6 +84,24 @@ class Nlp final : public Ipopt::TNLP {
       std::copy(cache_.jacobian.begin(), cache_.jacobian.end(), values);
     });
   }
+  // hessian=differences: the Lagrangian's Hessian, dense lower triangle.
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda,
+              bool, Index, Index* row, Index* col, Number* values) override {
+    if (!differences_) return false;
+    return guard([&] {
+      if (!values) {
+        for (Index i = 0, k = 0; i < n; ++i)
+          for (Index j = 0; j <= i; ++j, ++k) {
+            row[k] = i;
+            col[k] = j;
+          }
+        return;
+      }
+      const std::vector<double> H = lagrangian_hessian(p_, x, obj_factor, lambda);
+      for (Index i = 0, k = 0; i < n; ++i)
+        for (Index j = 0; j <= i; ++j, ++k) values[k] = H[static_cast<size_t>(i) * n + j];
+    });
+  }
   bool intermediate_callback(Ipopt::AlgorithmMode, Index iter, Number, Number, Number, Number,
                              Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
                              Ipopt::IpoptCalculatedQuantities*) override {
@@ -117,6 +137,7 @@ class Nlp final : public Ipopt::TNLP {
   std::vector<double> x0_;
   long budget_;
   std::function<long()> used_;
+  bool differences_;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -230,7 +251,8 @@ void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool 
   };
   opts.SetIntegerValue("print_level", static_cast<int>(p.integer("print_level")));
   opts.SetStringValue("sb", "yes");
-  opts.SetStringValue("hessian_approximation", "limited-memory");
+  opts.SetStringValue("hessian_approximation",
+                      p.text("hessian") == "differences" ? "exact" : "limited-memory");
   opts.SetNumericValue("tol", p.real("tol"));
   opts.SetNumericValue("acceptable_tol", p.real("acceptable_tol"));
   const long max_iter = p.integer("max_iter") > 0 ? p.integer("max_iter") : budget;
@@ -283,6 +305,9 @@ class IpoptSolver final : public Optimizer {
         ParamSpec::text("mu_strategy", "monotone", {"monotone", "adaptive"},
                         "barrier strategy from a start point"),
         ParamSpec::real("mu_init", 1e-4, 1e-300, 1e10, "initial barrier parameter from a start point"),
+        ParamSpec::text("hessian", "lbfgs", {"lbfgs", "differences"},
+                        "the Lagrangian's Hessian: Ipopt's L-BFGS, or central differences of the "
+                        "exact gradients (2n derivative calls each; fewer, cheaper iterations)"),
         ParamSpec::prefix("option.", "any Ipopt option by its name, e.g. option.linear_solver=mumps"),
     };
   }
@@ -294,6 +319,9 @@ class IpoptSolver final : public Optimizer {
     std::ostringstream said;
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = quiet_application(said);
     apply_options(*app->Options(), p, 100, true, &said);
+    // The trial problem has no Hessian: hessian=differences is tried as L-BFGS.
+    if (p.text("hessian") == "differences")
+      app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     // Options that each pass but cannot run: a trial solve says so.
     if (app->Initialize("") != Ipopt::Solve_Succeeded)
       throw InputError("solver 'ipopt': Ipopt cannot start with these options (" +
@@ -322,7 +350,8 @@ class IpoptSolver final : public Optimizer {
     // The keep-start rule below compares paper fitness: two counted calls.
     const double f_start = problem.fitness(start.data());
 
-    Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, start, ctx.budget, ctx.used);
+    Ipopt::SmartPtr<Nlp> nlp =
+        new Nlp(problem, start, ctx.budget, ctx.used, params().text("hessian") == "differences");
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     apply_options(*app->Options(), params(), ctx.budget, ctx.x0.has_value());
     // Initialize(""): no ipopt.opt read from the current folder (a file
