@@ -83,6 +83,7 @@ std::vector<double> lagrangian_hessian(const Problem& p, const double* x, double
   for (int i = 0; i < n; ++i) {
     const double h = 1e-5 * std::max(1.0, std::abs(x[i]));
     const double hi = std::min(x[i] + h, p.upper()[i]), lo = std::max(x[i] - h, p.lower()[i]);
+    if (!(hi > lo)) continue;  // a gene fixed by its bounds: no curvature along it
     xs[i] = hi;
     gradient_at(gp);
     xs[i] = lo;

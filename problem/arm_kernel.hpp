@@ -29,6 +29,31 @@ void size_to(Values<T, N>& v, int n) {
   if constexpr (N == 0) v.resize(static_cast<size_t>(n));
 }
 
+// Scratch room for n values: a std::array when N is known; else 16 on the
+// stack and the heap only beyond (an arm of more than 16 links), so that no
+// sample of any arm allocates.
+template <typename V, int N>
+struct Scratch {
+  explicit Scratch(int) {}
+  std::array<V, N> a;
+  V& operator[](int k) { return a[static_cast<size_t>(k)]; }
+  V* data() { return a.data(); }
+};
+template <typename V>
+struct Scratch<V, 0> {
+  explicit Scratch(int n) : p(stack) {
+    if (n > 16) {
+      heap.resize(static_cast<size_t>(n));
+      p = heap.data();
+    }
+  }
+  V stack[16];
+  std::vector<V> heap;
+  V* p;
+  V& operator[](int k) { return p[k]; }
+  V* data() { return p; }
+};
+
 // sin and cos of one angle: one call to the C library for double (glibc's
 // sincos gives sin's and cos' bits), one pair of values shared by both
 // derivatives for a Jet.
@@ -51,9 +76,7 @@ inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd,
   const double* masses = robot.masses.data();
   // Link vectors r_k and tip accelerations a_k for the backward pass; not
   // zero-filled (Vec2 has no default member initializers).
-  Values<Vec2<T>, N> r, acc;
-  size_to<Vec2<T>, N>(r, n);
-  if constexpr (dynamics) size_to<Vec2<T>, N>(acc, n);
+  Scratch<Vec2<T>, N> r(n), acc(dynamics ? n : 0);
   T phi = q[0], s, c;
   [[maybe_unused]] T w, alpha;
   [[maybe_unused]] Vec2<T> a{T(0.0), T(robot.gravity)};

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <type_traits>
 
 #include "problem/arm_kernel.hpp"
 #include "problem/scalar.hpp"
@@ -26,13 +27,24 @@ T wrap_angle(const T& a) {
   return a - T(k * kTwoPi);
 }
 
+// Unrolled for 2, 3 and 4 joints as the sampling loops are (a Jet pass
+// comes here out of line: trajectory_problem.cpp), flattened so that every
+// Jet operation is inlined.
 template <typename T>
-[[gnu::flatten]] void kinematics_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
-                         Vec2<T>* p, T* tau) {
-  if (tau)
-    detail::arm_state<0, true>(robot, q, qd, qdd, p, tau);
-  else
-    detail::arm_state<0, false>(robot, q, qd, qdd, p, tau);
+[[gnu::flatten]] void kinematics_dynamics(const Robot& robot, const T* q, const T* qd,
+                                          const T* qdd, Vec2<T>* p, T* tau) {
+  auto run = [&](auto N) {
+    if (tau)
+      detail::arm_state<N.value, true>(robot, q, qd, qdd, p, tau);
+    else
+      detail::arm_state<N.value, false>(robot, q, qd, qdd, p, tau);
+  };
+  switch (robot.dof()) {
+    case 2: run(std::integral_constant<int, 2>{}); break;
+    case 3: run(std::integral_constant<int, 3>{}); break;
+    case 4: run(std::integral_constant<int, 4>{}); break;
+    default: run(std::integral_constant<int, 0>{}); break;
+  }
 }
 
 template <typename T>
@@ -43,15 +55,8 @@ void forward_kinematics(const Robot& robot, const T* q, Vec2<T>* p) {
 template <typename T>
 void inverse_dynamics(const Robot& robot, const T* q, const T* qd, const T* qdd,
                       T* tau) {
-  constexpr int kStack = 16;
-  Vec2<T> p_stack[kStack];
-  std::vector<Vec2<T>> p_heap;
-  Vec2<T>* p = p_stack;
-  if (robot.dof() > kStack) {
-    p_heap.resize(robot.dof());
-    p = p_heap.data();
-  }
-  kinematics_dynamics(robot, q, qd, qdd, p, tau);
+  detail::Scratch<Vec2<T>, 0> p(robot.dof());
+  kinematics_dynamics(robot, q, qd, qdd, p.data(), tau);
 }
 
 template <typename T>

@@ -284,7 +284,8 @@ Verification TrajectoryProblem::verify(const double* x) const {
     if (!(t > 0) || !std::isfinite(t)) return v;
   const Trajectory<double> traj = make_trajectory(layout_, d);
   v.peak_torque_ratio = 0;
-  for_each_state<0>(s.robot, traj, s.verify_samples_per_segment, true, [&](const auto& st) {
+  with_joints<double>(n, [&](auto N) {
+  for_each_state<N.value>(s.robot, traj, s.verify_samples_per_segment, true, [&](const auto& st) {
     ++v.samples;
     for (int i = 0; i < n; ++i) {
       const double r = std::abs(st.tau[i]) / s.robot.torque_limits[i];
@@ -296,6 +297,7 @@ Verification TrajectoryProblem::verify(const double* x) const {
     for_each_link_obstacle(s.obstacles, st.p, [&](int o, int, double d2) {
       v.min_clearance = std::min(v.min_clearance, std::sqrt(d2) - s.obstacles[o].radius);
     });
+  });
   });
   v.feasible = v.peak_torque_ratio <= 1.0 + s.torque_tolerance &&
                v.min_clearance >= s.clearance_tolerance;

@@ -286,6 +286,14 @@ TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) {
   EXPECT_NEAR(r.x[0], 1.0, 1e-3);
   EXPECT_NEAR(r.x[1], 1.0, 1e-3);
   EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
+  // The Hessian was asked for: every iteration's 2n = 4 derivative calls
+  // besides the objective's (L-BFGS asks for one derivative call per
+  // iteration).
+  const long iterations = std::stol(r.message.substr(r.message.find("after ") + 6));
+  EXPECT_GE(r.evaluations.jacobian, 4 * iterations) << r.message;
+  const Result plain = run_spec(default_registry(), "ipopt", d, o);
+  EXPECT_LT(plain.evaluations.jacobian, 4 * std::stol(plain.message.substr(plain.message.find("after ") + 6)))
+      << plain.message;
   const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
   RunOptions ga;
   ga.seed = 1;
