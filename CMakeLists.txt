@@ -9,9 +9,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 
-option(ARMPLAN_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(ARMPLAN_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 # libFuzzer programs of the readers (tests/fuzz); clang only. Build every
 # target with -fsanitize=fuzzer-no-link (and the sanitizers) so that the
 # readers' code is instrumented: scripts/run.sh asan does.
@@ -25,7 +24,27 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(Ceres REQUIRED)
+find_package(Ceres REQUIRED)  # problem/ needs its header-only Jet in any case
+
+# The solver backends are optional: each is ON when its library is found
+# (set it OFF to build without it; ON without the library is an error). The
+# registry (`armplan list`) lists what was built.
+find_package(NLopt QUIET)
+find_package(Pagmo QUIET)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+endif()
+option(ARMPLAN_WITH_NLOPT "NLopt's solvers (nlopt:*)" ${NLopt_FOUND})
+option(ARMPLAN_WITH_IPOPT "Ipopt (ipopt, ga>ipopt; pkg-config ipopt)" ${IPOPT_FOUND})
+option(ARMPLAN_WITH_CERES "Ceres' gradient solvers (ceres:*)" ON)
+option(ARMPLAN_WITH_PAGMO "pagmo2's algorithms (pagmo:*)" ${Pagmo_FOUND})
+set(ARMPLAN_ALL_BACKENDS ON)
+foreach(b NLOPT IPOPT CERES PAGMO)
+  if(NOT ARMPLAN_WITH_${b})
+    set(ARMPLAN_ALL_BACKENDS OFF)
+  endif()
+endforeach()
 # Optional: MPI for `mpirun -n N armplan bench` (Open MPI from Debian:
 # libopenmpi-dev, openmpi-bin).
 # The C API from C++ (no MPI C++ bindings: they are deprecated and not needed).
@@ -35,6 +54,30 @@ option(ARMPLAN_WITH_MPI "Run benches under mpirun (needs MPI)" ${MPI_CXX_FOUND})
 if(ARMPLAN_WITH_MPI AND NOT MPI_CXX_FOUND)
   message(FATAL_ERROR "ARMPLAN_WITH_MPI=ON but no MPI was found (apt-get install libopenmpi-dev)")
 endif()
+
+# The test suite and the micro-benchmarks run every backend's solvers: on by
+# default only when every backend is built.
+option(ARMPLAN_BUILD_TESTS "Build the test suite (needs every backend)" ${ARMPLAN_ALL_BACKENDS})
+option(ARMPLAN_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ${ARMPLAN_ALL_BACKENDS})
+if((ARMPLAN_BUILD_TESTS OR ARMPLAN_BUILD_BENCH) AND NOT ARMPLAN_ALL_BACKENDS)
+  message(FATAL_ERROR "the tests and micro-benchmarks need every backend: pass "
+                      "-DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF with a backend OFF")
+endif()
+
+# The Python module (python/, module `armplan`): pybind11 and Python's
+# headers from Debian (pybind11-dev, python3-dev); ON when they are found.
+# The interpreter is Debian's /usr/bin/python3 unless -DPython_EXECUTABLE=...
+# is given: the one whose numpy, scipy and pytest the set-up installs (a
+# pyenv or venv python3 first on PATH would not see them).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+option(ARMPLAN_WITH_PYTHON "The Python module armplan (pybind11)" ${pybind11_FOUND})
 
 # problem/ uses Ceres' header-only Jet type (ceres/jet.h) as its autodiff
 # scalar and declares the include path in problem/CMakeLists.txt; Ceres'
@@ -48,6 +91,10 @@ add_subdirectory(optimizers)
 add_subdirectory(adapters)
 add_subdirectory(bench)
 add_subdirectory(app)
+if(ARMPLAN_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
+include(cmake/install.cmake)
 if(ARMPLAN_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

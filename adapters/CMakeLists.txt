@@ -1,10 +1,16 @@
 # One target per solver backend; armplan::solvers is the registry of them all.
-add_subdirectory(nlopt)
-add_subdirectory(ipopt)
-add_subdirectory(ceres)
-add_subdirectory(pagmo)
-
+# Each backend is optional (ARMPLAN_WITH_*, top-level CMakeLists.txt).
 add_library(armplan_solvers solvers.cpp)
 add_library(armplan::solvers ALIAS armplan_solvers)
-target_link_libraries(armplan_solvers PUBLIC armplan::optimizers armplan::ga
-  PRIVATE armplan::nlopt armplan::ipopt armplan::ceres armplan::pagmo)
+target_link_libraries(armplan_solvers PUBLIC armplan::optimizers armplan::ga)
+set(ARMPLAN_BACKEND_TARGETS)
+foreach(b nlopt ipopt ceres pagmo)
+  string(TOUPPER ${b} B)
+  if(ARMPLAN_WITH_${B})
+    add_subdirectory(${b})
+    target_link_libraries(armplan_solvers PRIVATE armplan::${b})
+    target_compile_definitions(armplan_solvers PRIVATE ARMPLAN_WITH_${B}=1)
+    list(APPEND ARMPLAN_BACKEND_TARGETS armplan_${b})
+  endif()
+endforeach()
+set(ARMPLAN_BACKEND_TARGETS ${ARMPLAN_BACKEND_TARGETS} PARENT_SCOPE)

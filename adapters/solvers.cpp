@@ -1,25 +1,72 @@
 #include "adapters/solvers.hpp"
 
-#include "adapters/ceres/ceres_solver.hpp"
-#include "adapters/ipopt/ipopt_solver.hpp"
-#include "adapters/nlopt/nlopt_solver.hpp"
-#include "adapters/pagmo/pagmo_solver.hpp"
 #include "ga/ga.hpp"
+#if ARMPLAN_WITH_CERES
+#include "adapters/ceres/ceres_solver.hpp"
+#endif
+#if ARMPLAN_WITH_IPOPT
+#include "adapters/ipopt/ipopt_solver.hpp"
+#endif
+#if ARMPLAN_WITH_NLOPT
+#include "adapters/nlopt/nlopt_solver.hpp"
+#endif
+#if ARMPLAN_WITH_PAGMO
+#include "adapters/pagmo/pagmo_solver.hpp"
+#endif
 
 namespace armplan {
 
-const Registry& default_registry() {
-  static const Registry registry = [] {
-    Registry r;
-    register_ga(r);
-    register_random_search(r);
-    register_ipopt(r);
-    register_nlopt(r);
-    register_ceres(r);
-    register_pagmo(r);
-    return r;
+namespace {
+
+Registry& registry() {
+  // Built once, on first use; never destroyed (a solver registered by a
+  // program may hold objects that must not outlive their own runtime).
+  static Registry* const r = [] {
+    auto* reg = new Registry;
+    register_ga(*reg);
+    register_random_search(*reg);
+#if ARMPLAN_WITH_IPOPT
+    register_ipopt(*reg);
+#endif
+#if ARMPLAN_WITH_NLOPT
+    register_nlopt(*reg);
+#endif
+#if ARMPLAN_WITH_CERES
+    register_ceres(*reg);
+#endif
+#if ARMPLAN_WITH_PAGMO
+    register_pagmo(*reg);
+#endif
+    return reg;
   }();
-  return registry;
+  return *r;
+}
+
+}  // namespace
+
+const Registry& default_registry() { return registry(); }
+
+void register_solver(const std::string& key, const std::string& description,
+                     Registry::Factory factory, std::vector<std::string> names, bool replace) {
+  if (names.empty()) names = {key};
+  registry().add(key, description, std::move(names), std::move(factory), replace);
+}
+
+std::vector<std::string> built_backends() {
+  std::vector<std::string> out;
+#if ARMPLAN_WITH_NLOPT
+  out.push_back("nlopt");
+#endif
+#if ARMPLAN_WITH_IPOPT
+  out.push_back("ipopt");
+#endif
+#if ARMPLAN_WITH_CERES
+  out.push_back("ceres");
+#endif
+#if ARMPLAN_WITH_PAGMO
+  out.push_back("pagmo");
+#endif
+  return out;
 }
 
 }  // namespace armplan

@@ -65,6 +65,21 @@ nlohmann::ordered_json result_json(const Result& r, bool with_history) {
   return j;
 }
 
+nlohmann::ordered_json metrics_json(const Criteria& c) {
+  return {{"fitness", number_or_null(c.fitness)}, {"f_ot", number_or_null(c.f_ot)},
+          {"f_q", number_or_null(c.f_q)},         {"f_c", number_or_null(c.f_c)},
+          {"t_T", c.t_T},                         {"f_f", number_or_null(c.f_f)},
+          {"collision", c.collision},             {"reachable", c.reachable}};
+}
+
+nlohmann::ordered_json verification_json(const Verification& v) {
+  return {{"samples", v.samples},
+          {"peak_torque_ratio", number_or_null(v.peak_torque_ratio)},
+          {"peak_joint", v.peak_joint + 1},
+          {"min_clearance", number_or_null(v.min_clearance)},
+          {"feasible", v.feasible}};
+}
+
 nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std::string& scenario_arg,
                              const std::string& solver, std::uint64_t seed, const Result& r) {
   const Report rep = evaluate_report(problem, r.x);
@@ -77,17 +92,8 @@ nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std
   out["seed"] = seed;
   out["genes"] = gene_names(problem.scenario());
   out["x"] = r.x;
-  const Criteria& c = rep.criteria;
-  out["metrics"] = {{"fitness", number_or_null(c.fitness)}, {"f_ot", number_or_null(c.f_ot)},
-                    {"f_q", number_or_null(c.f_q)},         {"f_c", number_or_null(c.f_c)},
-                    {"t_T", c.t_T},                         {"f_f", number_or_null(c.f_f)},
-                    {"collision", c.collision},             {"reachable", c.reachable}};
-  const Verification& v = rep.verification;
-  out["verification"] = {{"samples", v.samples},
-                         {"peak_torque_ratio", number_or_null(v.peak_torque_ratio)},
-                         {"peak_joint", v.peak_joint + 1},
-                         {"min_clearance", number_or_null(v.min_clearance)},
-                         {"feasible", v.feasible}};
+  out["metrics"] = metrics_json(rep.criteria);
+  out["verification"] = verification_json(rep.verification);
   out["smooth_form"] = {{"worst_constraint", worst_constraint_json(problem, r.x)}};
   out["evaluations"] = j["evaluations"];
   out["calls"] = j["calls"];

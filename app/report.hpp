@@ -19,6 +19,10 @@ struct Report {
 Report evaluate_report(const TrajectoryProblem& problem, const std::vector<double>& x);
 
 nlohmann::ordered_json result_json(const Result& r, bool with_history);
+// solution.json's "metrics" and "verification" blocks (the Python module's
+// Problem.criteria and Problem.verify give the same keys).
+nlohmann::ordered_json metrics_json(const Criteria& c);
+nlohmann::ordered_json verification_json(const Verification& v);
 nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std::string& scenario_arg,
                              const std::string& solver, std::uint64_t seed, const Result& r);
 std::string trajectory_csv(const TrajectoryProblem& problem, const std::vector<double>& x);

@@ -96,7 +96,9 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
       throw std::logic_error("solver '" + name() + "' returned gene " + std::to_string(i + 1) +
                              " outside its bounds");
   r.f = log.score(r.x.data()).fitness;
-  if (!std::isfinite(r.f)) r.status = Status::infeasible;
+  // A failed run stays failed (its message says why); another one that
+  // ends on an infeasible point is `infeasible`.
+  if (!std::isfinite(r.f) && r.status != Status::failed) r.status = Status::infeasible;
   return r;
 }
 

@@ -35,7 +35,8 @@ enum class Status {
   budget_exhausted,  // the evaluation budget was used up
   stalled,           // no further progress possible (round-off, step too small)
   infeasible,        // finished, but the best point is infeasible (f = +inf)
-  failed,            // the method failed; x is the best point seen, if any
+  failed,            // the method failed; x is the best point seen, if any (a
+                     // failed run stays `failed` whether or not x is feasible)
 };
 const char* to_string(Status s);
 

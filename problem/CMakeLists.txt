@@ -12,7 +12,8 @@ add_library(armplan_problem
   suite.cpp
   trajectory_problem.cpp)
 add_library(armplan::problem ALIAS armplan_problem)
-target_include_directories(armplan_problem PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(armplan_problem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armplan>)
 target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)
 # Ceres' header-only Jet (ceres/jet.h) is the autodiff scalar of the problem:
 # its headers, not its library (only adapters/ceres links Ceres).

@@ -1,5 +1,7 @@
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+if(NOT IPOPT_FOUND)
+  pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET GLOBAL ipopt)
+endif()
 add_library(armplan_ipopt ipopt_solver.cpp)
 add_library(armplan::ipopt ALIAS armplan_ipopt)
 target_link_libraries(armplan_ipopt PUBLIC armplan::optimizers PRIVATE PkgConfig::IPOPT)

@@ -1,0 +1,22 @@
+# The Python module `armplan` (target armplan_py): the package python/armplan/
+# (pure Python) around the compiled armplan._core (module.cpp), assembled in
+# build/python/armplan so that `PYTHONPATH=build/python python3` imports it,
+# and installed by `cmake --install` into P/lib/python3/dist-packages.
+# NO_EXTRAS: no link-time optimization (a minute of serial LTO for a thin wrapper)
+pybind11_add_module(armplan_py NO_EXTRAS module.cpp)
+set_target_properties(armplan_py PROPERTIES OUTPUT_NAME _core
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armplan)
+target_link_libraries(armplan_py PRIVATE armplan::app armplan::bench armplan::solvers
+  armplan::problem_io)
+
+set(ARMPLAN_PY_FILES __init__.py pagmo.py)
+foreach(f IN LISTS ARMPLAN_PY_FILES)
+  configure_file(armplan/${f} ${PROJECT_BINARY_DIR}/python/armplan/${f} COPYONLY)
+endforeach()
+
+set(ARMPLAN_PYTHON_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages CACHE STRING
+  "Where cmake --install puts the Python package (relative to the prefix)")
+install(TARGETS armplan_py LIBRARY DESTINATION ${ARMPLAN_PYTHON_DIR}/armplan)
+foreach(f IN LISTS ARMPLAN_PY_FILES)
+  install(FILES armplan/${f} DESTINATION ${ARMPLAN_PYTHON_DIR}/armplan)
+endforeach()
