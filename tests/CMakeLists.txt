@@ -42,3 +42,23 @@ if(ARMPLAN_WITH_MPI AND MPIEXEC_EXECUTABLE)
   add_dependencies(mpi_test armplan)
 endif()
 add_subdirectory(fuzz)
+
+# The C++ package: cmake --install into a temporary prefix, then
+# examples/custom-solver built against it with find_package(armplan) and run.
+add_test(NAME Package.CustomSolverExample
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/custom_solver.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(Package.CustomSolverExample PROPERTIES TIMEOUT 900)
+
+# The Python module (pytest), and the Python example (scipy beside the GA).
+if(ARMPLAN_WITH_PYTHON)
+  set(ARMPLAN_PY_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "ARMPLAN_EXE=$<TARGET_FILE:armplan>")
+  add_test(NAME Python.pytest
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.pytest PROPERTIES ENVIRONMENT "${ARMPLAN_PY_ENV}" TIMEOUT 600)
+  add_test(NAME Python.ScipyExample
+    COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/scipy_vs_ga.py --seeds 2
+            --budget 4000 --out ${CMAKE_CURRENT_BINARY_DIR}/scipy-example)
+  set_tests_properties(Python.ScipyExample PROPERTIES ENVIRONMENT "${ARMPLAN_PY_ENV}" TIMEOUT 600
+    PASS_REGULAR_EXPRESSION "\\| python:slsqp \\|")
+endif()

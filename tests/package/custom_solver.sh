@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The C++ package as a user gets it: `cmake --install` into a temporary
+# prefix, examples/custom-solver configured against it with find_package,
+# built, and run; then its bench is checked: the new solver's runs are there,
+# verified, and counted exactly (the (1+1)-ES stops at its budget: 16,200
+# calls of each run), and `armplan list` of the installed command works.
+# Usage: custom_solver.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1 src=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+test -f "$work/prefix/lib/cmake/armplan/armplanConfig.cmake"
+"$work/prefix/bin/armplan" list | grep -q "^  ga "
+cmake -S "$src/examples/custom-solver" -B "$work/example" -DCMAKE_PREFIX_PATH="$work/prefix" \
+  -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
+cmake --build "$work/example" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
+"$work/example/custom_solver" "$work/bench" 2 >"$work/summary.md" 2>"$work/progress.log" ||
+  { cat "$work/progress.log"; exit 1; }
+cat "$work/summary.md"
+grep -q "^| es |\|^| \*\*es\*\* |" "$work/summary.md"
+/usr/bin/env python3 - "$work/bench/runs.jsonl" <<'PY'
+import json, sys
+runs = [json.loads(l) for l in open(sys.argv[1])]
+es = [r for r in runs if r["solver"] == "es"]
+assert len(es) == 4, len(es)                     # 2 scenarios x 2 seeds
+for r in es:
+    assert r["evaluations"] == 16200, r["evaluations"]
+    assert r["calls"]["penalized"] == 16200, r["calls"]
+    assert r["feasible"], r
+print("es: 4 runs, 16200 counted calls each, all verified feasible")
+PY
