@@ -1,6 +1,7 @@
 // A new optimizer for armplan, written outside its source tree: a (1+1)
-// evolution strategy with the 1/5th success rule, registered as "es" and run
-// in a bench beside the paper's GA and armplan's ga>ipopt.
+// evolution strategy with the 1/5th success rule, restarted from a random
+// point when its step has shrunk away, registered as "es" and run in a bench
+// beside the paper's GA (and, with Ipopt built, as es>ipopt).
 //
 // What armplan does for it (Optimizer::minimize): checks the start point,
 // resolves the budget, counts and logs every call the solver makes, times
@@ -32,17 +33,26 @@ class OnePlusOneEs final : public Optimizer {
     const int n = p.dimension();
     std::mt19937_64 rng(ctx.seed);
     std::normal_distribution<double> normal;
-    std::vector<double> x(n), y(n);
-    if (ctx.x0) {
-      x = *ctx.x0;
-    } else {
+    auto random_point = [&] {
+      std::vector<double> x(n);
       for (int i = 0; i < n; ++i)
         x[i] = std::uniform_real_distribution<double>(p.lower()[i], p.upper()[i])(rng);
-    }
+      return x;
+    };
+    std::vector<double> x = ctx.x0 ? *ctx.x0 : random_point(), y(n);
     // The penalized fitness: finite everywhere, graded towards feasibility.
     double fx = p.penalized_fitness(x.data());
-    double sigma = params().real("sigma");
-    while (ctx.used() < ctx.budget && sigma > 1e-12) {
+    std::vector<double> best = x;
+    double best_f = fx, sigma = params().real("sigma");
+    int restarts = 0;
+    while (ctx.used() < ctx.budget) {
+      if (sigma < 1e-8) {  // converged here: start again elsewhere
+        x = random_point();
+        fx = p.penalized_fitness(x.data());
+        sigma = params().real("sigma");
+        ++restarts;
+        continue;
+      }
       for (int i = 0; i < n; ++i)
         y[i] = std::clamp(x[i] + sigma * (p.upper()[i] - p.lower()[i]) * normal(rng), p.lower()[i],
                           p.upper()[i]);
@@ -51,13 +61,17 @@ class OnePlusOneEs final : public Optimizer {
       if (success) {
         x.swap(y);
         fx = fy;
+        if (fx < best_f) {
+          best_f = fx;
+          best = x;
+        }
       }
       sigma *= success ? std::exp(0.8) : std::exp(-0.2);  // 1/5th rule: stable at 20% successes
     }
     Outcome out;
-    out.x = x;
-    out.status = ctx.used() >= ctx.budget ? Status::budget_exhausted : Status::converged;
-    out.message = "step " + std::to_string(sigma);
+    out.x = best;
+    out.status = Status::budget_exhausted;
+    out.message = std::to_string(restarts) + " restarts";
     return out;
   }
 };
