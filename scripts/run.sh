@@ -8,6 +8,9 @@
 #                         bench of thread-using solvers (GA, Ceres, Ipopt in worker
 #                         processes, NLopt, pagmo) and a GA on two OpenMP threads:
 #                         any data race fails it
+#   scripts/run.sh lean   install what is missing, build armplan with every optional
+#                         backend OFF (build-lean/) and check that it runs the GA
+#                         and lists no backend's solver
 #   scripts/run.sh asan   install what is missing (and clang), build everything with
 #                         AddressSanitizer + UndefinedBehaviorSanitizer under clang
 #                         (build-asan/), run the whole test suite in it (the CLI
@@ -19,7 +22,8 @@ cd "$(dirname "$0")/.."
 PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libpagmo-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox chromium libopenmpi-dev openmpi-bin)
+  gnuplot-nox chromium libopenmpi-dev openmpi-bin
+  python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest)
 
 # The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
 # runtimes and its OpenMP.
@@ -67,7 +71,7 @@ case "${1:-}" in
     # tests/tsan.supp would hold a false positive with its reason (none now).
     CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
-      -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF >/dev/null
+      -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF -DARMPLAN_WITH_PYTHON=OFF >/dev/null
     cmake --build build-tsan -j"$(nproc)" --target armplan
     out=$(mktemp -d)
     # A report makes the process (or the worker process, and with it the
@@ -81,6 +85,28 @@ case "${1:-}" in
       --budget 2000 --out "$out/solve" >/dev/null
     rm -rf "$out"
     echo "tsan: the parallel bench and the two-thread GA ran without a ThreadSanitizer report"
+    ;;
+  lean)
+    # The backends are optional (docs/extending.md): without NLopt, Ipopt,
+    # Ceres' solvers and pagmo, armplan still builds and runs.
+    install
+    cmake -S . -B build-lean -DCMAKE_BUILD_TYPE=Release -DARMPLAN_WITH_NLOPT=OFF \
+      -DARMPLAN_WITH_IPOPT=OFF -DARMPLAN_WITH_CERES=OFF -DARMPLAN_WITH_PAGMO=OFF \
+      -DARMPLAN_WITH_MPI=OFF -DARMPLAN_WITH_PYTHON=OFF -DARMPLAN_BUILD_TESTS=OFF \
+      -DARMPLAN_BUILD_BENCH=OFF >/dev/null
+    cmake --build build-lean -j"$(nproc)" --target armplan
+    listing=$(build-lean/bin/armplan list)
+    if grep -qE "^  (ipopt|nlopt:|ceres:|pagmo:)" <<<"$listing"; then
+      echo "lean: a backend that was left out is listed"; exit 1
+    fi
+    out=$(mktemp -d)
+    build-lean/bin/armplan solve --scenario paper-free --solver ga --budget 2000 --out "$out/ga" >/dev/null
+    rc=0
+    build-lean/bin/armplan solve --scenario paper-free --solver ipopt --out "$out/ip" 2>"$out/err" || rc=$?
+    grep -q "unknown solver 'ipopt'" "$out/err" && [ $rc -eq 2 ] ||
+      { echo "lean: ipopt should be an unknown solver (exit 2), got $rc: $(cat "$out/err")"; exit 1; }
+    rm -rf "$out"
+    echo "lean: armplan without its optional backends builds, runs the GA and refuses ipopt"
     ;;
   asan)
     install "${ASAN_PACKAGES[@]}"
@@ -97,7 +123,7 @@ case "${1:-}" in
     flags+=" -fsanitize=fuzzer-no-link -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
     CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="$flags" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DARMPLAN_BUILD_BENCH=OFF \
-      -DARMPLAN_BUILD_FUZZERS=ON >/dev/null
+      -DARMPLAN_BUILD_FUZZERS=ON -DARMPLAN_WITH_PYTHON=OFF -DARMPLAN_TEST_PACKAGE=OFF >/dev/null
     cmake --build build-asan -j"$(nproc)"
     logs=$(mktemp -d)
     # Every report, of a test or of an armplan a CLI test started (whose exit
@@ -145,7 +171,7 @@ case "${1:-}" in
     echo "asan: the test suite and the fuzz targets ran without a sanitizer report"
     ;;
   *)
-    echo "usage: scripts/run.sh main|test|build|tsan|asan" >&2
+    echo "usage: scripts/run.sh main|test|build|lean|tsan|asan" >&2
     exit 2
     ;;
 esac

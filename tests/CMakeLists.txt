@@ -45,10 +45,15 @@ add_subdirectory(fuzz)
 
 # The C++ package: cmake --install into a temporary prefix, then
 # examples/custom-solver built against it with find_package(armplan) and run.
-add_test(NAME Package.CustomSolverExample
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/custom_solver.sh ${PROJECT_BINARY_DIR}
-          ${PROJECT_SOURCE_DIR})
-set_tests_properties(Package.CustomSolverExample PROPERTIES TIMEOUT 900)
+# Not in a sanitizer build (its installed libraries need the sanitizer's
+# runtime, which the example does not link): -DARMPLAN_TEST_PACKAGE=OFF.
+option(ARMPLAN_TEST_PACKAGE "Test the install and examples/custom-solver" ON)
+if(ARMPLAN_TEST_PACKAGE)
+  add_test(NAME Package.CustomSolverExample
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/custom_solver.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Package.CustomSolverExample PROPERTIES TIMEOUT 900)
+endif()
 
 # The Python module (pytest), and the Python example (scipy beside the GA).
 if(ARMPLAN_WITH_PYTHON)

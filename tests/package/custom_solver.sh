@@ -14,6 +14,11 @@ cmake --install "$build" --prefix "$work/prefix" >/dev/null
 test -f "$work/prefix/lib/cmake/armplan/armplanConfig.cmake"
 "$work/prefix/bin/armplan" list >"$work/list.txt"
 grep -q "^  ga " "$work/list.txt"
+# The installed Python package, when the module was built.
+if [ -d "$build/python/armplan" ]; then
+  PYTHONPATH="$work/prefix/lib/python3/dist-packages" /usr/bin/python3 -c \
+    'import armplan, sys; p = armplan.Problem("paper-free"); sys.exit(p.dimension != 9)'
+fi
 cmake -S "$src/examples/custom-solver" -B "$work/example" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/example" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
