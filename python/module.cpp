@@ -145,7 +145,9 @@ class PyProblem {
     std::vector<double> f;
     {
       py::gil_scoped_release release;
-      f = get().fitness_batch(xs, threads > 0 ? threads : hardware_threads());
+      // Default: all cores; in a solver's run, the run's threads (1 in a bench).
+      const int t = threads > 0 ? threads : run_ ? run_->context->threads : hardware_threads();
+      f = get().fitness_batch(xs, t);
     }
     for (size_t k = 0; k < xs.size(); ++k) seen(xs[k], f[k]);
     return to_array(f);
@@ -170,11 +172,21 @@ class PyProblem {
     if (run_ && run_->best_x.empty()) run_->best_x = x;
     return py::make_tuple(F, g, c, J);
   }
+  // criteria() and verify() are uncounted (reporting): not for a solver
+  // during its run, which would then search on evaluations nobody charged.
+  void reporting_only(const char* what) const {
+    if (run_)
+      throw std::runtime_error(std::string(what) +
+                               "() is not available inside a solver's run: it is not counted; "
+                               "use fitness(), penalized_fitness() or smooth()");
+  }
   py::object criteria(const Array& a) const {
+    reporting_only("criteria");
     const std::vector<double> x = point(a);
     return json_to_py(metrics_json(trajectory().criteria(x.data())));
   }
   py::object verify(const Array& a) const {
+    reporting_only("verify");
     const std::vector<double> x = point(a);
     return json_to_py(verification_json(trajectory().verify(x.data())));
   }
@@ -273,23 +285,35 @@ std::string python_message(py::error_already_set& e) {
 // benches start no worker processes: they could not run it).
 class PythonSolver final : public Optimizer {
  public:
-  PythonSolver(std::string name, std::string key) : name_(std::move(name)), key_(std::move(key)) {}
-  std::string name() const override { return name_; }
-  long default_budget(const Problem&) const override { return entry().default_budget; }
-  bool is_local() const override { return entry().local; }
+  // Made where the solver is looked up (perhaps on a thread without the
+  // interpreter's lock): copies what it needs but the callable, which run()
+  // takes under the lock.
+  explicit PythonSolver(std::string key) : key_(std::move(key)) {
+    std::lock_guard lock(entries_mutex());
+    const PythonEntry& e = entries().at(key_);
+    local_ = e.local;
+    default_budget_ = e.default_budget;
+  }
+  std::string name() const override { return key_; }
+  long default_budget(const Problem&) const override { return default_budget_; }
+  bool is_local() const override { return local_; }
   ThreadSafety thread_safety() const override { return ThreadSafety::none; }
 
  protected:
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     py::gil_scoped_acquire gil;
-    const PythonEntry e = entry();
+    py::object function;
+    {
+      std::lock_guard lock(entries_mutex());
+      function = entries().at(key_).function;
+    }
     auto view = std::make_shared<RunView>();
     view->context = &ctx;
     Outcome out;
     py::object x;
     try {
       py::object p = py::cast(PyProblem(&problem, view));
-      x = e.function(p, ctx.budget, ctx.seed);
+      x = function(p, ctx.budget, ctx.seed);
       out.status = ctx.used() >= ctx.budget ? Status::budget_exhausted : Status::converged;
       out.message = "the Python solver returned";
     } catch (py::error_already_set& err) {
@@ -323,10 +347,6 @@ class PythonSolver final : public Optimizer {
   }
 
  private:
-  const PythonEntry& entry() const {
-    std::lock_guard lock(entries_mutex());
-    return entries().at(key_);
-  }
   // No usable answer: the best point the problem saw, else the start point,
   // else the middle of the box.
   static std::vector<double> fallback(const Problem& p, const RunContext& ctx, const RunView& v) {
@@ -336,7 +356,9 @@ class PythonSolver final : public Optimizer {
     for (int i = 0; i < p.dimension(); ++i) mid[i] = 0.5 * (p.lower()[i] + p.upper()[i]);
     return mid;
   }
-  std::string name_, key_;
+  std::string key_;
+  bool local_ = false;
+  long default_budget_ = 0;
 };
 
 std::string register_python(const std::string& name, py::object fn, bool local, long budget,
@@ -351,7 +373,7 @@ std::string register_python(const std::string& name, py::object fn, bool local, 
   }
   register_solver(
       key, description.empty() ? "a Python optimizer" : description,
-      [key](const std::string&) { return std::make_unique<PythonSolver>(key, key); }, {key},
+      [key](const std::string&) { return std::make_unique<PythonSolver>(key); }, {key},
       /*replace=*/true);
   return key;
 }

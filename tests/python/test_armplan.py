@@ -169,6 +169,21 @@ def test_exceptions_in_a_python_solver_are_a_failed_run():
     assert r.status == "failed" and "outside its bounds" in r.message
 
 
+def test_a_solver_cannot_use_uncounted_evaluations():
+    def peeks(problem, budget, seed):
+        return problem.bounds[0] if problem.criteria(problem.bounds[0]) else None
+    r = armplan.solve("paper-free", solver=peeks, seed=1, budget=100)
+    assert r.status == "failed"
+    assert "criteria() is not available inside a solver's run" in r.message
+    assert r.calls["total"] == 0
+    def kept(problem, budget, seed):
+        kept.view = problem
+        return problem.bounds[0]
+    armplan.solve("paper-free", solver=kept, seed=1, budget=100)
+    with pytest.raises(RuntimeError, match="run that is over"):
+        kept.view.fitness(kept.view.bounds[0])    # a view outlives its run: refused
+
+
 def test_chain_stage_and_bench_records(tmp_path):
     seen = {}
 
