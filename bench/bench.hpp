@@ -102,7 +102,9 @@ struct Config {
   // one job runs at a time, the runs of solvers that are not thread-safe run
   // in worker processes, in parallel; with `isolate` or a `timeout_s` (> 0),
   // every run does. A worker that dies of a signal, or outlives `timeout_s`,
-  // loses its run only: recorded with status "crashed" or "timeout".
+  // loses its run only: recorded with status "crashed" or "timeout". A
+  // solver that is not Optimizer::portable (a Python callable) always runs
+  // in this process (without isolation or timeout).
   std::string worker;
   bool isolate = false;
   double timeout_s = 0;

@@ -605,8 +605,10 @@ int run(const Config& config, std::ostream& progress) {
   // wait for each other.
   std::vector<bool> exclusive, in_worker;
   for (const Job& j : jobs) {
-    const bool unsafe = s.p.solver(j.solver).thread_safety() == ThreadSafety::none;
-    const bool w = detail::isolated(c) || (!c.worker.empty() && unsafe && n > 1);
+    const Optimizer& o = s.p.solver(j.solver);
+    const bool unsafe = o.thread_safety() == ThreadSafety::none;
+    // A solver that lives in this process only (a Python callable) runs here.
+    const bool w = o.portable() && (detail::isolated(c) || (!c.worker.empty() && unsafe && n > 1));
     in_worker.push_back(w);
     exclusive.push_back(unsafe && !w);
   }

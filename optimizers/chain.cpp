@@ -51,6 +51,7 @@ class MultiStart final : public Optimizer {
   }
   bool is_local() const override { return true; }
   ThreadSafety thread_safety() const override { return local_.thread_safety(); }
+  bool portable() const override { return local_.portable(); }
 
  protected:
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
@@ -96,6 +97,11 @@ class Chain final : public Optimizer {
   }
   bool is_local() const override {
     return std::all_of(solvers_.begin(), solvers_.end(), [](const auto& s) { return s->is_local(); });
+  }
+  bool portable() const override {
+    for (const auto& st : solvers_)
+      if (!st->portable()) return false;
+    return true;
   }
   ThreadSafety thread_safety() const override {
     for (const auto& s : solvers_)

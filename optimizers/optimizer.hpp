@@ -106,6 +106,10 @@ class Optimizer {
   // Local refiners start from x0; a chain gives them a smaller budget share.
   virtual bool is_local() const { return false; }
   virtual ThreadSafety thread_safety() const { return ThreadSafety::basic; }
+  // Whether a fresh armplan process can make this solver from its name: a
+  // bench may then run it in a worker process (bench/runner.cpp). False for
+  // a solver that lives in its caller only (a Python callable).
+  virtual bool portable() const { return true; }
   // The declared parameters (their defaults are the values used unless set).
   virtual std::vector<ParamSpec> parameters() const { return {}; }
 

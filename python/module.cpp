@@ -281,8 +281,8 @@ std::string python_message(py::error_already_set& e) {
 
 // A registered Python callable `fn(problem, budget, seed) -> x`. Runs one at
 // a time in a process (it needs the interpreter's lock): ThreadSafety::none,
-// so a bench runs it in this process between its thread-safe runs (Python
-// benches start no worker processes: they could not run it).
+// so a bench runs it in this process between its thread-safe runs; and not
+// portable: never in a worker process (one has no interpreter, nor fn).
 class PythonSolver final : public Optimizer {
  public:
   // Made where the solver is looked up (perhaps on a thread without the
@@ -297,6 +297,7 @@ class PythonSolver final : public Optimizer {
   std::string name() const override { return key_; }
   long default_budget(const Problem&) const override { return default_budget_; }
   bool is_local() const override { return local_; }
+  bool portable() const override { return false; }  // a worker process has no interpreter
   ThreadSafety thread_safety() const override { return ThreadSafety::none; }
 
  protected:
@@ -443,7 +444,7 @@ PyResult solve(const py::object& scenario, const py::object& solver, std::uint64
 
 py::object run_bench(const std::vector<std::string>& scenarios, const py::list& solvers, int seeds,
                  long budget, const std::string& out, bool resume, int jobs, int polish_top,
-                 const std::string& references, bool progress) {
+                 const std::string& references, bool progress, const std::string& worker) {
   bench::Config c;
   c.scenarios = scenarios;
   for (const py::handle& s : solvers) c.solvers.push_back(solver_spec(py::reinterpret_borrow<py::object>(s)));
@@ -454,6 +455,7 @@ py::object run_bench(const std::vector<std::string>& scenarios, const py::list& 
   c.jobs = jobs;
   c.polish_top = polish_top;
   c.references = references;
+  c.worker = worker;
   {
     py::gil_scoped_release release;
     std::ostringstream quiet;
@@ -592,7 +594,8 @@ PYBIND11_MODULE(_core, m) {
         py::arg("polish_top") = 1, py::arg("out") = py::none());
   m.def("bench", &run_bench, py::arg("scenarios"), py::arg("solvers"), py::arg("seeds") = 15,
         py::arg("budget") = 16200, py::arg("out"), py::arg("resume") = false, py::arg("jobs") = 0,
-        py::arg("polish_top") = 1, py::arg("references") = "", py::arg("progress") = false);
+        py::arg("polish_top") = 1, py::arg("references") = "", py::arg("progress") = false,
+        py::arg("worker") = "");
   m.def("register_solver", &register_python, py::arg("name"), py::arg("fn"), py::arg("local") = false,
         py::arg("default_budget") = 16200, py::arg("description") = "");
   m.def("solvers", [] {

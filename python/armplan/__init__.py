@@ -22,6 +22,8 @@ from ._core import bench as _bench
 from ._core import solve as _solve
 from .pagmo import PagmoProblem
 
+import os as _os
+
 __all__ = ["BudgetExhausted", "InputError", "PagmoProblem", "Problem", "Result", "Scenario",
            "backends", "bench", "builtin_scenarios", "register_solver", "solve", "solvers",
            "suite"]
@@ -37,14 +39,36 @@ def solve(scenario, solver="ga>ipopt", seed=1, budget=None, params=None, threads
     return _solve(scenario, solver, seed, budget, dict(params or {}), threads, polish_top, out)
 
 
+def _armplan_command():
+    """The armplan command of this module's build or install: build/bin/armplan
+    beside build/python/armplan, or P/bin/armplan beside
+    P/lib/python3/dist-packages/armplan; ARMPLAN_EXE overrides."""
+    if _os.environ.get("ARMPLAN_EXE"):
+        return _os.environ["ARMPLAN_EXE"]
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    for up in (2, 4):
+        root = here
+        for _ in range(up):
+            root = _os.path.dirname(root)
+        exe = _os.path.join(root, "bin", "armplan")
+        if _os.access(exe, _os.X_OK):
+            return exe
+    return ""
+
+
 def bench(scenarios=("paper-free", "paper-obstacle"), solvers=("ga", "ga>ipopt"), seeds=15,
           budget=16200, out=None, resume=False, jobs=0, polish_top=1, references=None,
-          progress=False):
+          progress=False, worker="auto"):
     """A bench as `armplan bench` runs it (runs.jsonl, summary.md/.json,
     ecdf.csv, ... in `out`): `solvers` may mix specs and Python callables.
     Returns summary.json as a dict. Python solvers run one at a time, in
-    this process, beside the thread-safe built-in runs."""
+    this process, beside the other runs; the built-in solvers that must run
+    one at a time in a process (Ipopt) run in worker processes of the
+    armplan command (`worker`: its path; "auto" finds the one of this
+    build or install; None: none, they then run one at a time here)."""
     if out is None:
         raise InputError("bench: out= (an output folder) is required")
+    if worker == "auto":
+        worker = _armplan_command()
     return _bench(list(scenarios), list(solvers), seeds, budget, str(out), resume, jobs,
-                  polish_top, references or "", progress)
+                  polish_top, references or "", progress, worker or "")

@@ -225,6 +225,29 @@ def test_chain_stage_and_bench_records(tmp_path):
     assert cli("report", str(out)).returncode == 0
 
 
+def test_bench_with_ipopt_in_worker_processes_beside_a_python_solver(tmp_path):
+    """ga>ipopt in worker processes (the armplan command) and a Python solver
+    in this process give the records a bench without workers gives."""
+    kw = dict(scenarios=["paper-obstacle"], solvers=["ga>ipopt", random_search], seeds=2,
+              budget=2000, jobs=2)
+    # The worker: the armplan command behind a script that notes each job.
+    wrap, jobs = tmp_path / "worker.sh", tmp_path / "jobs.txt"
+    wrap.write_text('#!/bin/sh\necho "$@" >> %s\nexec %s "$@"\n' % (jobs, EXE))
+    wrap.chmod(0o755)
+    armplan.bench(out=str(tmp_path / "w"), worker=str(wrap), **kw)
+    armplan.bench(out=str(tmp_path / "n"), worker=None, **kw)   # every run in this process
+    noted = jobs.read_text().splitlines()
+    assert len(noted) == 2 and all("--solver ga>ipopt" in l for l in noted)   # Python: here
+    assert armplan._armplan_command() == EXE                     # worker="auto" finds it
+    def records(d):
+        keep = ("scenario", "solver", "seed", "fitness", "x", "calls", "evaluations", "status")
+        runs = [json.loads(l) for l in open(d / "runs.jsonl")]
+        return sorted(({k: r[k] for k in keep} for r in runs),
+                      key=lambda r: (r["solver"], r["seed"]))
+    assert records(tmp_path / "w") == records(tmp_path / "n")
+    assert len(records(tmp_path / "w")) == 4
+
+
 class StandIn:
     """What pygmo.problem asks of a user-defined problem, checked by hand."""
 
