@@ -46,6 +46,9 @@ std::vector<ParamSpec> GeneticAlgorithm::parameters() const {
       ParamSpec::integer("tournament", d.tournament, 1, 1'000'000, "tournament size k"),
       ParamSpec::real("pc", d.crossover_probability, 0, 1, "crossover probability per pair"),
       ParamSpec::real("pm", d.mutation_probability, 0, 1, "mutation probability per gene"),
+      ParamSpec::text("kernel", d.simd ? "simd" : "exact", {"exact", "simd"},
+                      "fitness kernel: exact (bit for bit) or simd (AVX2/AVX-512 lanes, "
+                      "equal to ~1e-15)"),
   };
 }
 
@@ -58,6 +61,7 @@ GaOptions options_from(const Params& p) {
   g.tournament = static_cast<int>(p.integer("tournament"));
   g.crossover_probability = p.real("pc");
   g.mutation_probability = p.real("pm");
+  g.simd = p.text("kernel") == "simd";
   return g;
 }
 }  // namespace
@@ -86,7 +90,8 @@ Outcome GeneticAlgorithm::run(const Problem& problem, const RunContext& ctx) con
   for (auto& x : xs)
     for (int i = 0; i < dim; ++i) x[i] = rng.uniform(lo[i], hi[i]);
   if (ctx.x0) xs[0] = *ctx.x0;
-  std::vector<double> fs = problem.fitness_batch(xs, ctx.threads);
+  const auto kernel = g.simd ? Problem::BatchKernel::simd : Problem::BatchKernel::exact;
+  std::vector<double> fs = problem.fitness_batch(xs, ctx.threads, kernel);
   // Distinct good chromosomes seen over the whole run (for --polish-top).
   Archive archive(problem);
   std::vector<Member> population(pop);
@@ -126,7 +131,7 @@ Outcome GeneticAlgorithm::run(const Problem& problem, const RunContext& ctx) con
       children.push_back(std::move(a));
       if (static_cast<int>(children.size()) < count) children.push_back(std::move(b));
     }
-    const std::vector<double> cf = problem.fitness_batch(children, ctx.threads);
+    const std::vector<double> cf = problem.fitness_batch(children, ctx.threads, kernel);
     used += count;
     for (int k = 0; k < count; ++k) {
       archive.insert(children[k], cf[k]);

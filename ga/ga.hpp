@@ -34,6 +34,10 @@ struct GaOptions {
   int tournament = 5;
   double crossover_probability = 0.8;   // per pair
   double mutation_probability = 0.05;   // per gene
+  // Evaluate each generation with Problem::fitness_batch's SIMD kernel
+  // (AVX2/AVX-512 lanes; fitness equal to ~1e-15, not bit for bit, so a run
+  // may take another path than the exact kernel's run of the same seed).
+  bool simd = false;
   // Fails with a message naming the field and the value when invalid.
   bool is_valid(std::string* error) const;
   int offspring_per_generation() const { return offspring > 0 ? offspring : population; }
@@ -43,7 +47,7 @@ struct GaOptions {
 };
 
 // The GA's options are its declared parameters: population, generations,
-// offspring, tournament, pc, pm, with the constructor's options as their
+// offspring, tournament, pc, pm, kernel (exact or simd), with the constructor's options as their
 // defaults; configure() overrides only the keys it is given. A budget sets
 // the number of generations.
 class GeneticAlgorithm final : public Optimizer {

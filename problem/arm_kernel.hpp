@@ -65,6 +65,15 @@ inline void sin_cos(const Jet& a, Jet* s, Jet* c) {
   *c = Jet(ca, -sa * a.v);
 }
 
+// Any other scalar type (a SIMD batch: problem/simd_fitness_impl.hpp): its
+// own sincos, found by argument-dependent lookup (xsimd::sincos).
+template <typename T>
+inline void sin_cos(const T& a, T* s, T* c) {
+  const auto sc = sincos(a);
+  *s = sc.first;
+  *c = sc.second;
+}
+
 // p: the joint end points (n); tau (n) only when `dynamics`, then qd and qdd
 // are read. Gravity acts along -y, folded in as an upward acceleration of the
 // base (a_0 = g e_y).

@@ -1,5 +1,6 @@
 #include "problem/problem.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <exception>
@@ -88,8 +89,12 @@ double Problem::penalized_fitness(const double* x, double* fitness) const {
   return p;
 }
 
+void Problem::evaluate_scores(const double* const* xs, int count, Score* out) const {
+  for (int k = 0; k < count; ++k) out[k] = evaluate_score(xs[k]);
+}
+
 std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>>& xs,
-                                           int threads) const {
+                                           int threads, BatchKernel kernel) const {
   const long count = static_cast<long>(xs.size());
   std::vector<double> f(xs.size());
   if (count == 0) return f;
@@ -103,7 +108,26 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
     f[i] = s.fitness;
   };
   // Each point's result goes to its own slot: the same for any thread count.
-  parallel_for(count, threads, 4, one);
+  const int lanes = kernel == BatchKernel::simd ? std::clamp(simd_lanes(), 1, 64) : 1;
+  if (lanes == 1) {
+    parallel_for(count, threads, 4, one);
+    return f;
+  }
+  // A SIMD kernel: one task per `lanes` points.
+  const long tasks = (count + lanes - 1) / lanes;
+  parallel_for(tasks, threads, 1, [&](long task) {
+    const long first = task * lanes;
+    const int m = static_cast<int>(std::min<long>(lanes, count - first));
+    const double* ptrs[64] = {};
+    Score scores[64];
+    for (int l = 0; l < m; ++l) ptrs[l] = xs[first + l].data();
+    evaluate_scores(ptrs, m, scores);
+    for (int l = 0; l < m; ++l) {
+      const Score sc = sanitized(scores[l]);
+      if (log) LogAccess::put(r, first + l, CallKind::fitness, sc, nullptr);
+      f[first + l] = sc.fitness;
+    }
+  });
   return f;
 }
 

@@ -68,8 +68,14 @@ class Problem {
   // The paper fitness of every point, evaluated on `threads` threads (workers.hpp)
   // and counted and logged in input order, so that counts, log and results
   // are the same for any number of threads (cf. pagmo's batch_fitness).
-  std::vector<double> fitness_batch(const std::vector<std::vector<double>>& xs,
-                                    int threads) const;
+  // `kernel` simd: several points at once in SIMD registers where the
+  // problem has such a kernel (TrajectoryProblem: 8 lanes on AVX-512, 4 on
+  // AVX2), equal to the exact path to ~1e-15 relative but not bit for bit;
+  // counted and logged the same way. Default: exact, point by point (the
+  // bits of fitness()).
+  enum class BatchKernel { exact, simd };
+  std::vector<double> fitness_batch(const std::vector<std::vector<double>>& xs, int threads,
+                                    BatchKernel kernel = BatchKernel::exact) const;
 
   // The paper fitness where it is finite; elsewhere a finite penalty, larger
   // than any finite fitness and graded towards feasibility where the problem
@@ -104,6 +110,10 @@ class Problem {
   virtual Score evaluate_score(const double* x) const;
   // Default: +inf becomes 1e6.
   virtual double evaluate_penalized(const double* x, Score* score) const;
+  // The scores of `count` points at once for fitness_batch's simd kernel;
+  // `lanes()` of them at a time. Default: evaluate_score of each, 1 lane.
+  virtual int simd_lanes() const { return 1; }
+  virtual void evaluate_scores(const double* const* xs, int count, Score* out) const;
   virtual void evaluate_smooth(const double* x, double* objective, double* gradient,
                                double* constraints, double* jacobian) const = 0;
 

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "problem/arm_kernel.hpp"
+#include "problem/simd_fitness.hpp"
 #include "problem/scalar.hpp"
 
 namespace armplan {
@@ -248,6 +249,12 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
   c.f_f = w[0] * c.f_ot + w[1] * c.f_q + w[2] * c.f_c + w[3] * c.t_T;
   c.fitness = c.collision ? kInf : c.f_f;
   return c;
+}
+
+int TrajectoryProblem::simd_lanes() const { return simd::lanes(simd::best_arch()); }
+
+void TrajectoryProblem::evaluate_scores(const double* const* xs, int count, Score* out) const {
+  simd::scores(*this, simd::best_arch(), xs, count, out);
 }
 
 double TrajectoryProblem::evaluate_fitness(const double* x) const {

@@ -130,6 +130,9 @@ class TrajectoryProblem final : public Problem {
   double evaluate_penalized(const double* x, Score* score) const override;
   void evaluate_smooth(const double* x, double* objective, double* gradient,
                        double* constraints, double* jacobian) const override;
+  // The SIMD kernel of problem/simd_fitness.hpp (the widest this CPU runs).
+  int simd_lanes() const override;
+  void evaluate_scores(const double* const* xs, int count, Score* out) const override;
 
  private:
   Score score_of(const Criteria& c) const;

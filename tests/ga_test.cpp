@@ -180,3 +180,31 @@ TEST(GA, ConstructorOptionsSurviveParameters) {
   const Result r = ga.minimize(p, o);
   EXPECT_EQ(r.calls.fitness, 550);
 }
+
+// kernel=simd: the same contract with generations evaluated in SIMD lanes:
+// the budget kept exactly, the reported f the exact paper fitness of x, the
+// history non-increasing, reproducible by seed and thread count; and no worse
+// than the exact kernel's runs by more than chance (median of 5 seeds within
+// 3%: the kernels differ in the last bits, so runs may take other paths).
+TEST(GA, SimdKernelKeepsTheContract) {
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  std::vector<double> exact_f, simd_f;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    GeneticAlgorithm ga;
+    ga.configure({{"kernel", "simd"}});
+    RunOptions o;
+    o.seed = seed;
+    o.budget = 4000;
+    o.threads = 2;
+    const Result a = ga.minimize(p, o);
+    o.threads = 1;
+    const Result b = ga.minimize(p, o);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.calls.fitness, 4000);
+    EXPECT_EQ(a.f, p.fitness(a.x.data()));
+    for (size_t k = 1; k < a.history.size(); ++k) EXPECT_LE(a.history[k].best, a.history[k - 1].best);
+    simd_f.push_back(a.f);
+    exact_f.push_back(run("ga", "paper-obstacle", seed, 1, 4000).f);
+  }
+  EXPECT_LE(median(simd_f), 1.03 * median(exact_f));
+}

@@ -492,7 +492,7 @@ TEST(Params, CheckedBeforeAnyRunAndScopedToTheirStage) {
   };
   EXPECT_EQ(msg("ga", {{"populaton", "100"}}),
             "solver 'ga': parameter populaton=100: unknown parameter (valid: population, "
-            "generations, offspring, tournament, pc, pm)");
+            "generations, offspring, tournament, pc, pm, kernel)");
   EXPECT_EQ(msg("ga", {{"population", "1"}}),
             "solver 'ga': parameter population=1: expected a whole number in [2, 1000000]");
   EXPECT_EQ(msg("ga", {{"pm", "0.1x"}}),

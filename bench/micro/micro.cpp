@@ -2,6 +2,7 @@
 // bench/README.md.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -11,6 +12,7 @@
 #include "optimizers/chain.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/robot.hpp"
+#include "problem/simd_fitness.hpp"
 #include "problem/trajectory_problem.hpp"
 
 using namespace armplan;
@@ -60,6 +62,61 @@ void BM_PaperFitnessLogged(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_PaperFitnessLogged)->Arg(0)->Arg(1);
+
+// A GA generation's worth of points (200 near kX: every gene moved by up to
+// 1% of its range, all reachable), one thread, by Problem::fitness_batch:
+// argument 0 the exact kernel (point by point), 1 the SIMD one (the widest
+// this CPU runs). items_per_second: evaluations per second.
+std::vector<std::vector<double>> near_kx(int count) {
+  const auto& p = problem();
+  std::vector<std::vector<double>> xs;
+  std::uint64_t z = 12345;
+  for (int k = 0; k < count; ++k) {
+    std::vector<double> x = kX;
+    for (int i = 0; i < p.dimension(); ++i) {
+      z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double u = static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
+      x[i] = std::min(p.upper()[i], std::max(p.lower()[i], x[i] + 0.02 * u * (p.upper()[i] - p.lower()[i])));
+    }
+    xs.push_back(x);
+  }
+  return xs;
+}
+
+void BM_FitnessBatch(benchmark::State& st) {
+  const auto& p = problem();
+  const auto xs = near_kx(200);
+  const auto kernel = st.range(0) ? Problem::BatchKernel::simd : Problem::BatchKernel::exact;
+  for (auto _ : st) benchmark::DoNotOptimize(p.fitness_batch(xs, 1, kernel));
+  st.SetItemsProcessed(st.iterations() * static_cast<long>(xs.size()));
+  st.SetLabel(st.range(0) ? simd::to_string(simd::best_arch()) : "exact");
+}
+BENCHMARK(BM_FitnessBatch)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// One kernel by name on the same points: 1 AVX2 (4 lanes), 2 AVX-512 (8).
+void BM_SimdKernel(benchmark::State& st) {
+  const auto& p = problem();
+  const simd::Arch arch = st.range(0) == 2 ? simd::Arch::avx512 : simd::Arch::avx2;
+  if (arch == simd::Arch::avx512 && simd::best_arch() != simd::Arch::avx512) {
+    st.SkipWithError("no AVX-512 on this CPU");
+    return;
+  }
+  const auto xs = near_kx(200);
+  const int lanes = simd::lanes(arch);
+  std::vector<Score> out(xs.size());
+  for (auto _ : st) {
+    for (size_t k = 0; k < xs.size(); k += lanes) {
+      const double* ptrs[8];
+      const int m = static_cast<int>(std::min<size_t>(lanes, xs.size() - k));
+      for (int l = 0; l < m; ++l) ptrs[l] = xs[k + l].data();
+      simd::scores(p, arch, ptrs, m, out.data() + k);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<long>(xs.size()));
+  st.SetLabel(simd::to_string(arch));
+}
+BENCHMARK(BM_SimdKernel)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 void BM_SmoothValues(benchmark::State& st) {
   const auto& p = problem();
