@@ -135,7 +135,9 @@ class PyProblem {
     seen(x, f);
     return pf;
   }
-  Array fitness_batch(const Array& X, int threads) const {
+  Array fitness_batch(const Array& X, int threads, const std::string& kernel) const {
+    if (kernel != "exact" && kernel != "simd")
+      throw InputError("fitness_batch: kernel '" + kernel + "': expected exact or simd");
     const int n = dimension();
     if (X.ndim() != 2 || X.shape(1) != n)
       throw py::value_error("X: expected a 2-D array of shape (m, " + std::to_string(n) + ")");
@@ -147,7 +149,8 @@ class PyProblem {
       py::gil_scoped_release release;
       // Default: all cores; in a solver's run, the run's threads (1 in a bench).
       const int t = threads > 0 ? threads : run_ ? run_->context->threads : hardware_threads();
-      f = get().fitness_batch(xs, t);
+      f = get().fitness_batch(xs, t, kernel == "simd" ? Problem::BatchKernel::simd
+                                                      : Problem::BatchKernel::exact);
     }
     for (size_t k = 0; k < xs.size(); ++k) seen(xs[k], f[k]);
     return to_array(f);
@@ -545,7 +548,8 @@ PYBIND11_MODULE(_core, m) {
                              })
       .def("fitness", &PyProblem::fitness, py::arg("x"))
       .def("penalized_fitness", &PyProblem::penalized, py::arg("x"))
-      .def("fitness_batch", &PyProblem::fitness_batch, py::arg("X"), py::arg("threads") = 0)
+      .def("fitness_batch", &PyProblem::fitness_batch, py::arg("X"), py::arg("threads") = 0,
+           py::arg("kernel") = "exact")
       .def("smooth", &PyProblem::smooth, py::arg("x"), py::arg("derivatives") = true)
       .def("criteria", &PyProblem::criteria, py::arg("x"))
       .def("verify", &PyProblem::verify, py::arg("x"))

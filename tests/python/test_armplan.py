@@ -64,6 +64,8 @@ def test_fitness_equals_the_cli_to_the_last_bit(cli_ga):
     f = p.fitness_batch(X, threads=2)
     assert f[0] == f[2] == cli_ga["metrics"]["fitness"]
     assert f[1] == p.fitness(X[1])
+    fs = p.fitness_batch(X, kernel="simd")             # SIMD lanes: equal to 1e-12
+    np.testing.assert_allclose(fs, f, rtol=1e-12)
 
 
 def test_solve_reproduces_the_cli_run(cli_ga, tmp_path):
