@@ -291,7 +291,7 @@ TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) {
   // iteration).
   const long iterations = std::stol(r.message.substr(r.message.find("after ") + 6));
   EXPECT_GE(r.evaluations.jacobian, 4 * iterations) << r.message;
-  const Result plain = run_spec(default_registry(), "ipopt", d, o);
+  const Result plain = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "lbfgs"}});
   EXPECT_LT(plain.evaluations.jacobian, 4 * std::stol(plain.message.substr(plain.message.find("after ") + 6)))
       << plain.message;
   const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
@@ -299,10 +299,41 @@ TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) {
   ga.seed = 1;
   RunOptions polish;
   polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
-  const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish);
+  const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
   const Result diff = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "differences"}});
   EXPECT_TRUE(p.verify(diff.x.data()).feasible);
   EXPECT_LE(diff.f, lbfgs.f + 1e-7) << diff.message;
+}
+
+// Ipopt with hessian=bfgs (the default): the optimum of DiskRosenbrock, no
+// derivative call beyond those Ipopt's own iterations make (the update reads
+// the gradients of the iterates from the cache: at most one derivative call
+// per iteration, and the L-BFGS run's count is of the same kind), and on
+// paper-obstacle from the GA's best the L-BFGS polish's optimum (1e-7).
+TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) {
+  const DiskRosenbrock d;
+  RunOptions o;
+  o.budget = 2000;
+  o.x0 = std::vector<double>{-1.0, 0.5};
+  const Result r = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "bfgs"}});
+  EXPECT_LT(r.f, 1e-5) << r.message;
+  EXPECT_NEAR(r.x[0], 1.0, 1e-3);
+  EXPECT_NEAR(r.x[1], 1.0, 1e-3);
+  EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
+  const long iterations = std::stol(r.message.substr(r.message.find("after ") + 6));
+  EXPECT_LE(r.evaluations.jacobian, iterations + 1) << r.message;
+  EXPECT_EQ(run_spec(default_registry(), "ipopt", d, o).x, r.x);  // bfgs is the default
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  RunOptions ga;
+  ga.seed = 1;
+  RunOptions polish;
+  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
+  const Result bfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "bfgs"}});
+  EXPECT_TRUE(p.verify(bfgs.x.data()).feasible);
+  EXPECT_LE(bfgs.f, lbfgs.f + 1e-7) << bfgs.message;
+  const long it = std::stol(bfgs.message.substr(bfgs.message.find("after ") + 6));
+  EXPECT_LE(bfgs.evaluations.jacobian, it + 1) << bfgs.message;
 }
 
 TEST(Chain, GaThenIpoptBeatsGaAndPaper) {

@@ -24,17 +24,18 @@ using Ipopt::Number;
 
 class Nlp final : public Ipopt::TNLP {
  public:
+  enum class Hessian { lbfgs, differences, bfgs };
   Nlp(const Problem& p, std::vector<double> x0, long budget, std::function<long()> used,
-      bool hessian_by_differences)
+      Hessian hessian)
       : p_(p), cache_(p), x0_(std::move(x0)), budget_(budget), used_(std::move(used)),
-        differences_(hessian_by_differences) {}
+        hessian_(hessian) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
     n = p_.dimension();
     m = p_.num_constraints();
     nnz_jac = n * m;  // dense
-    nnz_h = differences_ ? n * (n + 1) / 2 : 0;  // lower triangle, or L-BFGS
+    nnz_h = hessian_ != Hessian::lbfgs ? n * (n + 1) / 2 : 0;  // lower triangle, or L-BFGS
     style = TNLP::C_STYLE;
     return true;
   }
@@ -84,10 +85,12 @@ class Nlp final : public Ipopt::TNLP {
       std::copy(cache_.jacobian.begin(), cache_.jacobian.end(), values);
     });
   }
-  // hessian=differences: the Lagrangian's Hessian, dense lower triangle.
-  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index, const Number* lambda,
+  // hessian=differences: the Lagrangian's Hessian by differences of exact
+  // gradients; hessian=bfgs: a dense damped BFGS approximation of it (below);
+  // dense lower triangle.
+  bool eval_h(Index n, const Number* x, bool, Number obj_factor, Index m, const Number* lambda,
               bool, Index, Index* row, Index* col, Number* values) override {
-    if (!differences_) return false;
+    if (hessian_ == Hessian::lbfgs) return false;
     return guard([&] {
       if (!values) {
         for (Index i = 0, k = 0; i < n; ++i)
@@ -97,7 +100,9 @@ class Nlp final : public Ipopt::TNLP {
           }
         return;
       }
-      const std::vector<double> H = lagrangian_hessian(p_, x, obj_factor, lambda);
+      const std::vector<double> H = hessian_ == Hessian::differences
+                                        ? lagrangian_hessian(p_, x, obj_factor, lambda)
+                                        : bfgs_hessian(n, m, x, obj_factor, lambda);
       for (Index i = 0, k = 0; i < n; ++i)
         for (Index j = 0; j <= i; ++j, ++k) values[k] = H[static_cast<size_t>(i) * n + j];
     });
@@ -132,12 +137,75 @@ class Nlp final : public Ipopt::TNLP {
       return false;
     }
   }
+  // Damped BFGS (Powell's damping, as in SQP methods) on the Lagrangian
+  // L = w F + lambda^T c between the iterates Ipopt asks the Hessian at: the
+  // gradients are those Ipopt had evaluated there (the cache; a new
+  // derivative call only when it does not hold them), so no extra calls.
+  // A dense n x n matrix instead of Ipopt's L-BFGS: no low-rank solves.
+  std::vector<double> bfgs_hessian(int n, int m, const double* x, double w, const double* lambda) {
+    cache_.derivatives(x);
+    const auto& J = cache_.jacobian;
+    auto lagrangian_gradient = [&](const std::vector<double>& g, const std::vector<double>& jac) {
+      std::vector<double> out(n);
+      for (int i = 0; i < n; ++i) out[i] = w * g[i];
+      for (int r = 0; r < m; ++r) {
+        const double l = lambda[r];
+        if (l == 0.0) continue;
+        for (int i = 0; i < n; ++i) out[i] += l * jac[static_cast<size_t>(r) * n + i];
+      }
+      return out;
+    };
+    if (B_.empty()) {
+      B_.assign(static_cast<size_t>(n) * n, 0.0);
+      for (int i = 0; i < n; ++i) B_[static_cast<size_t>(i) * n + i] = 1.0;
+    } else {
+      const std::vector<double> g1 = lagrangian_gradient(cache_.gradient, J);
+      const std::vector<double> g0 = lagrangian_gradient(prev_gradient_, prev_jacobian_);
+      std::vector<double> sv(n), y(n), Bs(n, 0.0);
+      double ss = 0, sy = 0, sBs = 0, yy = 0;
+      for (int i = 0; i < n; ++i) {
+        sv[i] = x[i] - prev_x_[i];
+        y[i] = g1[i] - g0[i];
+        ss += sv[i] * sv[i];
+        sy += sv[i] * y[i];
+        yy += y[i] * y[i];
+      }
+      if (ss > 1e-24) {
+        if (!scaled_ && sy > 0) {  // the first step: B0 = (y'y / s'y) I
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) B_[static_cast<size_t>(i) * n + j] = i == j ? yy / sy : 0.0;
+          scaled_ = true;
+        }
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) Bs[i] += B_[static_cast<size_t>(i) * n + j] * sv[j];
+        for (int i = 0; i < n; ++i) sBs += sv[i] * Bs[i];
+        const double theta = sy >= 0.2 * sBs ? 1.0 : 0.8 * sBs / (sBs - sy);
+        std::vector<double> r(n);
+        double sr = 0;
+        for (int i = 0; i < n; ++i) {
+          r[i] = theta * y[i] + (1 - theta) * Bs[i];
+          sr += sv[i] * r[i];
+        }
+        if (sBs > 0 && sr > 0)
+          for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+              B_[static_cast<size_t>(i) * n + j] += r[i] * r[j] / sr - Bs[i] * Bs[j] / sBs;
+      }
+    }
+    prev_x_.assign(x, x + n);
+    prev_gradient_ = cache_.gradient;
+    prev_jacobian_ = J;
+    return B_;
+  }
+
   const Problem& p_;
   SmoothCache cache_;
   std::vector<double> x0_;
   long budget_;
   std::function<long()> used_;
-  bool differences_;
+  Hessian hessian_;
+  std::vector<double> B_, prev_x_, prev_gradient_, prev_jacobian_;
+  bool scaled_ = false;
 };
 
 const char* status_name(Ipopt::ApplicationReturnStatus s) {
@@ -252,7 +320,7 @@ void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool 
   opts.SetIntegerValue("print_level", static_cast<int>(p.integer("print_level")));
   opts.SetStringValue("sb", "yes");
   opts.SetStringValue("hessian_approximation",
-                      p.text("hessian") == "differences" ? "exact" : "limited-memory");
+                      p.text("hessian") != "lbfgs" ? "exact" : "limited-memory");
   opts.SetNumericValue("tol", p.real("tol"));
   opts.SetNumericValue("acceptable_tol", p.real("acceptable_tol"));
   const long max_iter = p.integer("max_iter") > 0 ? p.integer("max_iter") : budget;
@@ -305,9 +373,11 @@ class IpoptSolver final : public Optimizer {
         ParamSpec::text("mu_strategy", "monotone", {"monotone", "adaptive"},
                         "barrier strategy from a start point"),
         ParamSpec::real("mu_init", 1e-4, 1e-300, 1e10, "initial barrier parameter from a start point"),
-        ParamSpec::text("hessian", "lbfgs", {"lbfgs", "differences"},
-                        "the Lagrangian's Hessian: Ipopt's L-BFGS, or central differences of the "
-                        "exact gradients (2n derivative calls each; fewer, cheaper iterations)"),
+        ParamSpec::text("hessian", "bfgs", {"lbfgs", "differences", "bfgs"},
+                        "the Lagrangian's Hessian: bfgs, a dense damped BFGS update from the "
+                        "iterates' exact gradients (no extra calls, no low-rank solves); lbfgs, "
+                        "Ipopt's limited-memory one; differences, central differences of the "
+                        "exact gradients (2n derivative calls each)"),
         ParamSpec::prefix("option.", "any Ipopt option by its name, e.g. option.linear_solver=mumps"),
     };
   }
@@ -319,8 +389,8 @@ class IpoptSolver final : public Optimizer {
     std::ostringstream said;
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = quiet_application(said);
     apply_options(*app->Options(), p, 100, true, &said);
-    // The trial problem has no Hessian: hessian=differences is tried as L-BFGS.
-    if (p.text("hessian") == "differences")
+    // The trial problem has no Hessian: hessian=differences|bfgs is tried as L-BFGS.
+    if (p.text("hessian") != "lbfgs")
       app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     // Options that each pass but cannot run: a trial solve says so.
     if (app->Initialize("") != Ipopt::Solve_Succeeded)
@@ -351,7 +421,12 @@ class IpoptSolver final : public Optimizer {
     const double f_start = problem.fitness(start.data());
 
     Ipopt::SmartPtr<Nlp> nlp =
-        new Nlp(problem, start, ctx.budget, ctx.used, params().text("hessian") == "differences");
+        new Nlp(problem, start, ctx.budget, ctx.used, [&] {
+          const std::string& h = params().text("hessian");
+          return h == "differences" ? Nlp::Hessian::differences
+                 : h == "bfgs"      ? Nlp::Hessian::bfgs
+                                    : Nlp::Hessian::lbfgs;
+        }());
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     apply_options(*app->Options(), params(), ctx.budget, ctx.x0.has_value());
     // Initialize(""): no ipopt.opt read from the current folder (a file
