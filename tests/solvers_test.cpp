@@ -270,70 +270,62 @@ TEST(LagrangianHessian, DifferencesOfGradientsMatchTheClosedForm) {
   }
 }
 
-// Ipopt with hessian=differences: the optimum of DiskRosenbrock, and on the
-// paper's obstacle scenario, from the GA's best, a verified polish as good as
-// the L-BFGS one (same basin, 1e-7) in fewer iterations' worth of linear
-// algebra (not timed here: bench/README.md).
-TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) {
+// Ipopt's Hessians besides L-BFGS: hessian=differences (central differences
+// of exact gradients) and hessian=bfgs (the default: a dense damped BFGS
+// update from the iterates' gradients). Each reaches the optimum of
+// DiskRosenbrock, asks the derivative calls it should (differences: every
+// iteration's 2n = 4 besides the objective's; bfgs: none beyond Ipopt's own
+// iterations, at most one per iteration, as L-BFGS), and on paper-obstacle
+// from the GA's best gives a verified polish as good as the L-BFGS one (same
+// basin, 1e-7).
+static long iterations_of(const Result& r) { return std::stol(r.message.substr(r.message.find("after ") + 6)); }
+
+static void check_ipopt_hessian(const std::string& hessian) {
+  SCOPED_TRACE("hessian=" + hessian);
   const DiskRosenbrock d;
   RunOptions o;
   o.budget = 2000;
   o.x0 = std::vector<double>{-1.0, 0.5};
-  const Result r = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "differences"}});
+  const Result r = run_spec(default_registry(), "ipopt", d, o, {{"hessian", hessian}});
   // The contract's tolerance for Ipopt (the optimum is on the disk's edge,
   // which the interior point approaches from inside).
   EXPECT_LT(r.f, 1e-5) << r.message;
   EXPECT_NEAR(r.x[0], 1.0, 1e-3);
   EXPECT_NEAR(r.x[1], 1.0, 1e-3);
   EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
-  // The Hessian was asked for: every iteration's 2n = 4 derivative calls
-  // besides the objective's (L-BFGS asks for one derivative call per
-  // iteration).
-  const long iterations = std::stol(r.message.substr(r.message.find("after ") + 6));
-  EXPECT_GE(r.evaluations.jacobian, 4 * iterations) << r.message;
   const Result plain = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "lbfgs"}});
-  EXPECT_LT(plain.evaluations.jacobian, 4 * std::stol(plain.message.substr(plain.message.find("after ") + 6)))
-      << plain.message;
+  EXPECT_LT(plain.evaluations.jacobian, 4 * iterations_of(plain)) << plain.message;
+  if (hessian == "differences") {
+    EXPECT_GE(r.evaluations.jacobian, 4 * iterations_of(r)) << r.message;
+  }
+  if (hessian == "bfgs") {
+    EXPECT_LE(r.evaluations.jacobian, iterations_of(r) + 1) << r.message;
+  }
   const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
   RunOptions ga;
   ga.seed = 1;
   RunOptions polish;
   polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
   const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
-  const Result diff = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "differences"}});
-  EXPECT_TRUE(p.verify(diff.x.data()).feasible);
-  EXPECT_LE(diff.f, lbfgs.f + 1e-7) << diff.message;
+  const Result other = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", hessian}});
+  EXPECT_TRUE(p.verify(other.x.data()).feasible);
+  EXPECT_LE(other.f, lbfgs.f + 1e-7) << other.message;
+  if (hessian == "bfgs") {
+    EXPECT_LE(other.evaluations.jacobian, iterations_of(other) + 1);
+  }
 }
 
-// Ipopt with hessian=bfgs (the default): the optimum of DiskRosenbrock, no
-// derivative call beyond those Ipopt's own iterations make (the update reads
-// the gradients of the iterates from the cache: at most one derivative call
-// per iteration, and the L-BFGS run's count is of the same kind), and on
-// paper-obstacle from the GA's best the L-BFGS polish's optimum (1e-7).
+TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) { check_ipopt_hessian("differences"); }
+
 TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) {
+  check_ipopt_hessian("bfgs");
+  // bfgs is the default.
   const DiskRosenbrock d;
   RunOptions o;
   o.budget = 2000;
   o.x0 = std::vector<double>{-1.0, 0.5};
-  const Result r = run_spec(default_registry(), "ipopt", d, o, {{"hessian", "bfgs"}});
-  EXPECT_LT(r.f, 1e-5) << r.message;
-  EXPECT_NEAR(r.x[0], 1.0, 1e-3);
-  EXPECT_NEAR(r.x[1], 1.0, 1e-3);
-  EXPECT_LE(r.x[0] * r.x[0] + r.x[1] * r.x[1], 2 + 1e-9);
-  const long iterations = std::stol(r.message.substr(r.message.find("after ") + 6));
-  EXPECT_LE(r.evaluations.jacobian, iterations + 1) << r.message;
-  EXPECT_EQ(run_spec(default_registry(), "ipopt", d, o).x, r.x);  // bfgs is the default
-  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
-  RunOptions ga;
-  ga.seed = 1;
-  RunOptions polish;
-  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
-  const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
-  const Result bfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "bfgs"}});
-  EXPECT_TRUE(p.verify(bfgs.x.data()).feasible);
-  EXPECT_LE(bfgs.f, lbfgs.f + 1e-7) << bfgs.message;
-  const long it = std::stol(bfgs.message.substr(bfgs.message.find("after ") + 6));
-  EXPECT_LE(bfgs.evaluations.jacobian, it + 1) << bfgs.message;
+  EXPECT_EQ(run_spec(default_registry(), "ipopt", d, o).x,
+            run_spec(default_registry(), "ipopt", d, o, {{"hessian", "bfgs"}}).x);
 }
 
 TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
