@@ -27,7 +27,7 @@ set_source_files_properties(simd_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mf
 # -Wno-maybe-uninitialized: GCC 12's own avx512fintrin.h warns on its
 # deliberately undefined registers (_mm512_undefined_pd; GCC bug 105593).
 set_source_files_properties(simd_avx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-mavx512f;-mavx512dq;-mavx512cd;-mavx512bw;-mavx512vl;-mavx2;-mfma;-Wno-maybe-uninitialized")
+  "-mavx512f;-mavx512dq;-mavx512cd;-mavx512bw;-mavx512vl;-mavx2;-mfma;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
 target_include_directories(armplan_problem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armplan>)
 target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)

@@ -28,7 +28,7 @@ CmdRun run_armplan(const std::string& args) { return run_armplan_in("", args); }
 
 CmdRun run_armplan_in(const std::string& prefix, const std::string& args) {
   static int counter = 0;
-  const fs::path dir = fs::temp_directory_path() / ("armplan-cli-" + std::to_string(::getpid()));
+  const fs::path dir = armplan::testing_util::temp_root("cli");
   fs::create_directories(dir);
   const fs::path o = dir / ("o" + std::to_string(counter)), e = dir / ("e" + std::to_string(counter));
   ++counter;

@@ -422,7 +422,7 @@ class IpoptSolver final : public Optimizer {
 
     Ipopt::SmartPtr<Nlp> nlp =
         new Nlp(problem, start, ctx.budget, ctx.used, [&] {
-          const std::string& h = params().text("hessian");
+          const std::string h = params().text("hessian");  // a copy: params() is a temporary
           return h == "differences" ? Nlp::Hessian::differences
                  : h == "bfgs"      ? Nlp::Hessian::bfgs
                                     : Nlp::Hessian::lbfgs;
