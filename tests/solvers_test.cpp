@@ -271,8 +271,8 @@ TEST(LagrangianHessian, DifferencesOfGradientsMatchTheClosedForm) {
 }
 
 // Ipopt's Hessians besides L-BFGS: hessian=differences (central differences
-// of exact gradients) and hessian=bfgs (the default: a dense damped BFGS
-// update from the iterates' gradients). Each reaches the optimum of
+// of exact gradients) and hessian=bfgs (a dense damped BFGS update from the
+// iterates' gradients). Each reaches the optimum of
 // DiskRosenbrock, asks the derivative calls it should (differences: every
 // iteration's 2n = 4 besides the objective's; bfgs: none beyond Ipopt's own
 // iterations, at most one per iteration, as L-BFGS), and on paper-obstacle
@@ -317,16 +317,7 @@ static void check_ipopt_hessian(const std::string& hessian) {
 
 TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) { check_ipopt_hessian("differences"); }
 
-TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) {
-  check_ipopt_hessian("bfgs");
-  // bfgs is the default.
-  const DiskRosenbrock d;
-  RunOptions o;
-  o.budget = 2000;
-  o.x0 = std::vector<double>{-1.0, 0.5};
-  EXPECT_EQ(run_spec(default_registry(), "ipopt", d, o).x,
-            run_spec(default_registry(), "ipopt", d, o, {{"hessian", "bfgs"}}).x);
-}
+TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) { check_ipopt_hessian("bfgs"); }
 
 TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   const std::map<std::string, double> paper = {{"paper-free", 13.14}, {"paper-obstacle", 25.63}};

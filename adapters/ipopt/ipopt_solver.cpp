@@ -373,10 +373,10 @@ class IpoptSolver final : public Optimizer {
         ParamSpec::text("mu_strategy", "monotone", {"monotone", "adaptive"},
                         "barrier strategy from a start point"),
         ParamSpec::real("mu_init", 1e-4, 1e-300, 1e10, "initial barrier parameter from a start point"),
-        ParamSpec::text("hessian", "bfgs", {"lbfgs", "differences", "bfgs"},
-                        "the Lagrangian's Hessian: bfgs, a dense damped BFGS update from the "
-                        "iterates' exact gradients (no extra calls, no low-rank solves); lbfgs, "
-                        "Ipopt's limited-memory one; differences, central differences of the "
+        ParamSpec::text("hessian", "lbfgs", {"lbfgs", "differences", "bfgs"},
+                        "the Lagrangian's Hessian: lbfgs, Ipopt's limited-memory one; bfgs, a "
+                        "dense damped BFGS update from the iterates' exact gradients (no extra "
+                        "calls, no low-rank solves); differences, central differences of the "
                         "exact gradients (2n derivative calls each)"),
         ParamSpec::prefix("option.", "any Ipopt option by its name, e.g. option.linear_solver=mumps"),
     };
