@@ -74,34 +74,48 @@ inline void sin_cos(const T& a, T* s, T* c) {
   *c = sc.second;
 }
 
-// p: the joint end points (n); tau (n) only when `dynamics`, then qd and qdd
-// are read. Gravity acts along -y, folded in as an upward acceleration of the
-// base (a_0 = g e_y).
+// The arm's state from the sines and cosines of its absolute link angles
+// (sn, cs: n each, phi_k = q_1 + ... + q_k): p, the joint end points (n);
+// tau (n) only when `dynamics`, then qd and qdd are read. Gravity acts along
+// -y, folded in as an upward acceleration of the base (a_0 = g e_y). No call
+// in it: the loops unroll and the state stays in registers.
+// The arm's constants as arm_state_from_angles reads them: pointers into a
+// Robot, or into local copies a caller keeps (then the compiler knows that
+// the outputs cannot overwrite them and keeps them in registers).
+struct ArmConstants {
+  int n;
+  const double* lengths;
+  const double* masses;
+  double gravity;
+};
+inline ArmConstants constants_of(const Robot& robot) {
+  return {robot.dof(), robot.lengths.data(), robot.masses.data(), robot.gravity};
+}
+
 template <int N, bool dynamics, typename T>
-inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd, Vec2<T>* p,
-                      T* tau) {
-  const int n = N > 0 ? N : robot.dof();
-  const double* lengths = robot.lengths.data();
-  const double* masses = robot.masses.data();
+inline void arm_state_from_angles(const ArmConstants& arm, const T* sn, const T* cs, const T* qd,
+                                  const T* qdd, Vec2<T>* p, T* tau) {
+  const int n = N > 0 ? N : arm.n;
+  const double* lengths = arm.lengths;
+  const double* masses = arm.masses;
   // Link vectors r_k and tip accelerations a_k for the backward pass; not
   // zero-filled (Vec2 has no default member initializers).
   Scratch<Vec2<T>, N> r(n), acc(dynamics ? n : 0);
-  T phi = q[0], s, c;
   [[maybe_unused]] T w, alpha;
-  [[maybe_unused]] Vec2<T> a{T(0.0), T(robot.gravity)};
+  [[maybe_unused]] Vec2<T> a{T(0.0), T(arm.gravity)};
   if constexpr (dynamics) {
     w = qd[0];
     alpha = qdd[0];
   }
   for (int k = 0; k < n; ++k) {
-    if (k > 0) {
-      phi += q[k];
-      if constexpr (dynamics) {
+    if constexpr (dynamics) {
+      if (k > 0) {
         w += qd[k];
         alpha += qdd[k];
       }
     }
-    sin_cos(phi, &s, &c);
+    const T& s = sn[k];
+    const T& c = cs[k];
     r[k] = {lengths[k] * c, lengths[k] * s};
     if (k == 0)
       p[0] = r[0];
@@ -126,6 +140,27 @@ inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd,
       tau[k] = t;
     }
   }
+}
+
+// The sines and cosines of the absolute link angles of the joint angles q
+// (n): sn[k * stride], cs[k * stride] for link k.
+template <int N, typename T>
+inline void link_sin_cos(int n, const T* q, T* sn, T* cs, int stride = 1) {
+  T phi = q[0];
+  for (int k = 0; k < (N > 0 ? N : n); ++k) {
+    if (k > 0) phi += q[k];
+    sin_cos(phi, &sn[k * stride], &cs[k * stride]);
+  }
+}
+
+// Both: the arm's state at joint angles q (n), see arm_state_from_angles.
+template <int N, bool dynamics, typename T>
+inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd, Vec2<T>* p,
+                      T* tau) {
+  const int n = N > 0 ? N : robot.dof();
+  Scratch<T, N> sn(n), cs(n);
+  link_sin_cos<N>(n, q, sn.data(), cs.data());
+  arm_state_from_angles<N, dynamics>(constants_of(robot), sn.data(), cs.data(), qd, qdd, p, tau);
 }
 
 }  // namespace armplan::detail

@@ -110,19 +110,12 @@ void kernel(const TrajectoryProblem& p, const std::vector<LaneData>& lanes, int 
     const bool last = sg + 1 == segments;
     for (int k = (sg == 0 ? 0 : 1); k < per_segment; ++k) {
       const B t = d * (static_cast<double>(k) / (per_segment - 1));
-      // Trajectory::evaluate_inline, the same expressions.
+      // Trajectory's own polynomial evaluation, on batches.
       for (int j = 0; j < n; ++j) {
-        const std::array<B, 6>& c = cs[j];
-        const std::array<B, 5>& e = ds[j];
-        if (last) {
-          q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-          qd[j] = c[1] + t * (e[0] + t * (e[1] + t * (e[2] + t * 5.0 * c[5])));
-          qdd[j] = e[0] + t * (e[3] + t * (e[4] + t * 20.0 * c[5]));
-        } else {
-          q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])));
-          qd[j] = c[1] + t * (e[0] + t * (e[1] + t * e[2]));
-          qdd[j] = e[0] + t * (e[3] + t * e[4]);
-        }
+        if (last)
+          Trajectory<double>::joint_polynomial<true>(cs[j], ds[j], t, &q[j], &qd[j], &qdd[j]);
+        else
+          Trajectory<double>::joint_polynomial<false>(cs[j], ds[j], t, &q[j], &qd[j], &qdd[j]);
       }
       armplan::detail::arm_state<N, true>(s.robot, q.data(), qd.data(), qdd.data(), pts.data(),
                                           tau.data());

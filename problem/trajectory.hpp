@@ -60,22 +60,38 @@ class Trajectory {
     const std::array<T, 6>* cs = &coeffs_[static_cast<std::size_t>(segment) * n];
     const std::array<T, 5>* ds = &derivs_[static_cast<std::size_t>(segment) * n];
     if (segment + 1 == segments()) {
-      for (int j = 0; j < n; ++j) {
-        const std::array<T, 6>& c = cs[j];
-        const std::array<T, 5>& d = ds[j];
-        if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-        if (qd) qd[j] = c[1] + t * (d[0] + t * (d[1] + t * (d[2] + t * 5.0 * c[5])));
-        if (qdd) qdd[j] = d[0] + t * (d[3] + t * (d[4] + t * 20.0 * c[5]));
-      }
+      for (int j = 0; j < n; ++j)
+        joint_polynomial<true>(cs[j], ds[j], t, q ? q + j : nullptr, qd ? qd + j : nullptr,
+                               qdd ? qdd + j : nullptr);
       return;
     }
-    for (int j = 0; j < n; ++j) {
-      const std::array<T, 6>& c = cs[j];
-      const std::array<T, 5>& d = ds[j];
-      if (q) q[j] = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])));
-      if (qd) qd[j] = c[1] + t * (d[0] + t * (d[1] + t * d[2]));
-      if (qdd) qdd[j] = d[0] + t * (d[3] + t * d[4]);
+    for (int j = 0; j < n; ++j)
+      joint_polynomial<false>(cs[j], ds[j], t, q ? q + j : nullptr, qd ? qd + j : nullptr,
+                              qdd ? qdd + j : nullptr);
+  }
+
+  // The one joint's polynomial at local time t: position, velocity and
+  // acceleration (each output may be null) from its coefficients c and
+  // derivative products d (derivatives()); a quartic (quintic = false) is
+  // evaluated as a quartic (its c5 is zero: the same values as the quintic
+  // form, bit for bit). The one definition of the evaluation for every scalar
+  // type (a SIMD batch of lanes too: problem/simd_fitness_impl.hpp).
+  template <bool quintic, typename C, typename D, typename S>
+  static void joint_polynomial(const C& c, const D& d, const S& t, S* q, S* qd, S* qdd) {
+    if constexpr (quintic) {
+      if (q) *q = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+      if (qd) *qd = c[1] + t * (d[0] + t * (d[1] + t * (d[2] + t * 5.0 * c[5])));
+      if (qdd) *qdd = d[0] + t * (d[3] + t * (d[4] + t * 20.0 * c[5]));
+    } else {
+      if (q) *q = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * c[4])));
+      if (qd) *qd = c[1] + t * (d[0] + t * (d[1] + t * d[2]));
+      if (qdd) *qdd = d[0] + t * (d[3] + t * d[4]);
     }
+  }
+
+  // The derivative products of joint j on a segment (see derivs_).
+  const std::array<T, 5>& derivatives(int segment, int joint) const {
+    return derivs_[static_cast<std::size_t>(segment * joints_ + joint)];
   }
 
   // The same at global time t in [0, total_duration()] (clamped).

@@ -62,13 +62,89 @@ struct SampleState {
   bool first = true;                   // the first sample of the trajectory
 };
 
+// for_each_state for double and a joint count known at compile time, in
+// blocks of samples of one segment: the polynomials of each joint over the
+// block (its coefficients kept in registers), then every sine and cosine of
+// the block (the library calls together), then the kinematics, dynamics and
+// fn sample by sample with no call of the kernel's own in between. The same
+// expressions in the same order as the sample-by-sample path: the same bits.
+template <int N, typename Fn>
+[[gnu::always_inline]] inline void for_each_state_blocked(const Robot& robot, const Trajectory<double>& traj, int per_segment,
+                            bool dynamics, Fn&& fn) {
+  constexpr int kBlock = 16;
+  std::array<double, N> lengths, masses;
+  std::copy_n(robot.lengths.begin(), N, lengths.begin());
+  std::copy_n(robot.masses.begin(), N, masses.begin());
+  const detail::ArmConstants arm{N, lengths.data(), masses.data(), robot.gravity};
+  SampleState<double, N> st;
+  double tb[kBlock];
+  // Sample-major (a sample's n values together), the sines and cosines
+  // link-major (the calls write them in place).
+  std::array<double, N> qb[kBlock], qdb[kBlock], qddb[kBlock];
+  double sb[N][kBlock], cb[N][kBlock];
+  double offset = 0.0;
+  const int segments = traj.segments();
+  for (int sg = 0; sg < segments; ++sg) {
+    const double d = traj.duration(sg);
+    const bool quintic = sg + 1 == segments;
+    for (int k0 = (sg == 0 ? 0 : 1); k0 < per_segment; k0 += kBlock) {
+      const int m = std::min(kBlock, per_segment - k0);
+      for (int b = 0; b < m; ++b)
+        tb[b] = d * (static_cast<double>(k0 + b) / (per_segment - 1));
+      for (int j = 0; j < N; ++j) {
+        const std::array<double, 6> c = traj.coefficients(sg, j);
+        const std::array<double, 5> e = traj.derivatives(sg, j);
+        auto run = [&](auto quintic_c, auto dynamics_c) {
+          for (int b = 0; b < m; ++b)
+            Trajectory<double>::joint_polynomial<quintic_c.value>(
+                c, e, tb[b], &qb[b][j], dynamics_c.value ? &qdb[b][j] : nullptr,
+                dynamics_c.value ? &qddb[b][j] : nullptr);
+        };
+        if (quintic)
+          dynamics ? run(std::true_type{}, std::true_type{}) : run(std::true_type{}, std::false_type{});
+        else
+          dynamics ? run(std::false_type{}, std::true_type{}) : run(std::false_type{}, std::false_type{});
+      }
+      for (int b = 0; b < m; ++b) detail::link_sin_cos<N>(N, qb[b].data(), &sb[0][b], &cb[0][b], kBlock);
+      for (int b = 0; b < m; ++b) {
+        st.segment = sg;
+        st.t = tb[b];
+        st.time = offset + tb[b];
+        st.q = qb[b];
+        double sn[N], cs[N];
+        for (int j = 0; j < N; ++j) {
+          sn[j] = sb[j][b];
+          cs[j] = cb[j][b];
+        }
+        if (dynamics) {
+          st.qd = qdb[b];
+          st.qdd = qddb[b];
+          detail::arm_state_from_angles<N, true>(arm, sn, cs, st.qd.data(), st.qdd.data(),
+                                                 st.p.data(), st.tau.data());
+        } else {
+          detail::arm_state_from_angles<N, false, double>(arm, sn, cs, nullptr, nullptr,
+                                                          st.p.data(), nullptr);
+        }
+        fn(st);
+        st.q_prev = st.q;
+        st.first = false;
+      }
+    }
+    offset += d;
+  }
+}
+
 // The one sampling kernel: `per_segment` samples per segment (for_each_sample)
 // with the trajectory, the forward kinematics and, when `dynamics`, the
 // inverse dynamics evaluated; fn(const SampleState<T, N>&). Criteria,
 // verification, dense samples and the smooth form are reductions over it.
 template <int N, typename T, typename Fn>
-void for_each_state(const Robot& robot, const Trajectory<T>& traj, int per_segment,
+[[gnu::always_inline]] inline void for_each_state(const Robot& robot, const Trajectory<T>& traj, int per_segment,
                     bool dynamics, Fn&& fn) {
+  if constexpr (std::is_same_v<T, double> && N > 0) {
+    for_each_state_blocked<N>(robot, traj, per_segment, dynamics, fn);
+    return;
+  }
   const int n = traj.joints();
   SampleState<T, N> st;
   for (auto* v : {&st.q, &st.qd, &st.qdd, &st.tau, &st.q_prev}) detail::size_to<T, N>(*v, n);
@@ -220,30 +296,65 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
     return c;
   }
   const Trajectory<double> traj = make_trajectory(layout_, d);
+  // The sums in locals (the compiler keeps them in registers; in `c`, the
+  // caller's memory, every store could overwrite the scenario's constants).
+  double f_ot = 0, f_q = 0, f_c = 0, penetration = 0;
+  bool collision = false;
   Vec2<double> tip_prev{};
   double worst_over = -kInf;  // max of |tau_i| - (1 + tol) tau_i,max
+  // The tip's steps, their lengths summed in order a few at a time: the
+  // library's hypot calls together, not in the middle of the sample's work.
+  constexpr int kSteps = 32;
+  double step_x[kSteps], step_y[kSteps];
+  int steps = 0;
+  auto add_steps = [&] {
+    for (int k = 0; k < steps; ++k) f_c += std::hypot(step_x[k], step_y[k]);
+    steps = 0;
+  };
   with_joints<double>(n, [&](auto N) {
+  // Torque limits and their tolerated excess, and the obstacles, in locals too.
+  detail::Values<double, N.value> limit, slack;
+  detail::size_to<double, N.value>(limit, n);
+  detail::size_to<double, N.value>(slack, n);
+  for (int i = 0; i < n; ++i) {
+    limit[i] = s.robot.torque_limits[i];
+    slack[i] = s.torque_tolerance * limit[i];
+  }
+  const Circle* obstacles = s.obstacles.data();
+  const int num_obstacles = static_cast<int>(s.obstacles.size());
   for_each_state<N.value>(s.robot, traj, s.samples_per_segment, true, [&](const auto& st) {
     for (int i = 0; i < n; ++i) {
-      const double limit = s.robot.torque_limits[i];
-      const double excess = std::abs(st.tau[i]) - limit;
-      c.f_ot += std::max(0.0, excess);
-      worst_over = std::max(worst_over, excess - s.torque_tolerance * limit);
+      const double excess = std::abs(st.tau[i]) - limit[i];
+      f_ot += std::max(0.0, excess);
+      worst_over = std::max(worst_over, excess - slack[i]);
     }
     if (!st.first) {
-      for (int i = 0; i < n; ++i) c.f_q += std::abs(st.q[i] - st.q_prev[i]);
-      c.f_c += std::hypot(st.p[n - 1].x - tip_prev.x, st.p[n - 1].y - tip_prev.y);
+      for (int i = 0; i < n; ++i) f_q += std::abs(st.q[i] - st.q_prev[i]);
+      step_x[steps] = st.p[n - 1].x - tip_prev.x;
+      step_y[steps] = st.p[n - 1].y - tip_prev.y;
+      if (++steps == kSteps) add_steps();
     }
-    for_each_link_obstacle(s.obstacles, st.p, [&](int o, int, double d2) {
-      const double r = s.obstacles[o].radius;
-      if (d2 < r * r) {
-        c.collision = true;
-        c.penetration += r - std::sqrt(d2);
+    for (int o = 0; o < num_obstacles; ++o) {
+      const Circle ob = obstacles[o];
+      Vec2<double> base{0.0, 0.0};
+      for (int k = 0; k < n; ++k) {
+        const double d2 = segment_distance2(base, st.p[k], ob.x, ob.y);
+        if (d2 < ob.radius * ob.radius) {
+          collision = true;
+          penetration += ob.radius - std::sqrt(d2);
+        }
+        base = st.p[k];
       }
-    });
+    }
     tip_prev = st.p[n - 1];
   });
   });
+  add_steps();
+  c.f_ot = f_ot;
+  c.f_q = f_q;
+  c.f_c = f_c;
+  c.collision = collision;
+  c.penetration = penetration;
   c.torque_over = worst_over > 0;
   const double* w = s.weights;
   c.f_f = w[0] * c.f_ot + w[1] * c.f_q + w[2] * c.f_c + w[3] * c.t_T;
