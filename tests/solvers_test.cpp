@@ -319,6 +319,41 @@ TEST(Ipopt, HessianByDifferencesReachesTheSameOptima) { check_ipopt_hessian("dif
 
 TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) { check_ipopt_hessian("bfgs"); }
 
+// hessian=auto: the dense BFGS on a quarter of the budget, then L-BFGS from
+// the same start where BFGS ends unsolved or without a verified improvement.
+// Oracles: the runs of the two Hessians alone. From the GA's best on
+// paper-obstacle BFGS solves it: auto is that run, bit for bit, with no L-BFGS
+// run. From the centre of the bounds BFGS finds no verified improvement in
+// its 500 calls (measured): auto's answer is the L-BFGS run's, bit for bit
+// (Ipopt is deterministic and the L-BFGS run ends before the budget), at the
+// cost of both runs.
+TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  RunOptions ga;
+  ga.seed = 1;
+  RunOptions polish;
+  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  const Result bfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "bfgs"}});
+  const Result autoh = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "auto"}});
+  EXPECT_EQ(autoh.x, bfgs.x) << autoh.message;
+  EXPECT_EQ(autoh.calls.total(), bfgs.calls.total());
+  EXPECT_EQ(autoh.message.find("L-BFGS"), std::string::npos) << autoh.message;
+
+  RunOptions centre;
+  centre.budget = 2000;
+  const Result lbfgs = run_spec(default_registry(), "ipopt", p, centre, {{"hessian", "lbfgs"}});
+  const Result fallback = run_spec(default_registry(), "ipopt", p, centre, {{"hessian", "auto"}});
+  ASSERT_NE(fallback.message.find("then L-BFGS"), std::string::npos) << fallback.message;
+  EXPECT_NE(fallback.message.find("no verified improvement;"), std::string::npos) << fallback.message;
+  EXPECT_EQ(fallback.x, lbfgs.x) << fallback.message;
+  EXPECT_TRUE(p.verify(fallback.x.data()).feasible);
+  // Both runs counted: the L-BFGS run's calls after at most 500 (+ a last
+  // iteration's) of BFGS; the start's fitness call is counted once.
+  EXPECT_GT(fallback.calls.total(), lbfgs.calls.total());
+  EXPECT_LE(fallback.calls.total(), lbfgs.calls.total() + 500 + 20);
+  EXPECT_LE(fallback.calls.total(), 2000 + 20);
+}
+
 TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   const std::map<std::string, double> paper = {{"paper-free", 13.14}, {"paper-obstacle", 25.63}};
   for (const auto& [scenario, table1] : paper) {

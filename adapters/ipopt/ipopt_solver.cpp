@@ -310,7 +310,7 @@ class TrialNlp final : public Ipopt::TNLP {
 // Sets every option on `opts`; throws InputError naming the one Ipopt
 // rejects and why (what Ipopt wrote to `said`).
 void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool warm,
-                   const std::ostringstream* said = nullptr) {
+                   bool limited_memory, const std::ostringstream* said = nullptr) {
   auto need = [&](bool ok, const std::string& key, const std::string& value) {
     if (!ok)
       throw InputError("solver 'ipopt': parameter " + key + "=" + value +
@@ -319,8 +319,7 @@ void apply_options(Ipopt::OptionsList& opts, const Params& p, long budget, bool 
   };
   opts.SetIntegerValue("print_level", static_cast<int>(p.integer("print_level")));
   opts.SetStringValue("sb", "yes");
-  opts.SetStringValue("hessian_approximation",
-                      p.text("hessian") != "lbfgs" ? "exact" : "limited-memory");
+  opts.SetStringValue("hessian_approximation", limited_memory ? "limited-memory" : "exact");
   opts.SetNumericValue("tol", p.real("tol"));
   opts.SetNumericValue("acceptable_tol", p.real("acceptable_tol"));
   const long max_iter = p.integer("max_iter") > 0 ? p.integer("max_iter") : budget;
@@ -373,8 +372,10 @@ class IpoptSolver final : public Optimizer {
         ParamSpec::text("mu_strategy", "monotone", {"monotone", "adaptive"},
                         "barrier strategy from a start point"),
         ParamSpec::real("mu_init", 1e-4, 1e-300, 1e10, "initial barrier parameter from a start point"),
-        ParamSpec::text("hessian", "lbfgs", {"lbfgs", "differences", "bfgs"},
-                        "the Lagrangian's Hessian: lbfgs, Ipopt's limited-memory one; bfgs, a "
+        ParamSpec::text("hessian", "lbfgs", {"lbfgs", "auto", "differences", "bfgs"},
+                        "the Lagrangian's Hessian: lbfgs, Ipopt's limited-memory one; auto, bfgs "
+                        "on a quarter of the budget and, where it ends unsolved or without a "
+                        "verified improvement, lbfgs from the same start (the better kept); bfgs, a "
                         "dense damped BFGS update from the iterates' exact gradients (no extra "
                         "calls, no low-rank solves); differences, central differences of the "
                         "exact gradients (2n derivative calls each)"),
@@ -388,10 +389,8 @@ class IpoptSolver final : public Optimizer {
     if (!lock) return;  // a run is in progress: its options were checked at its start
     std::ostringstream said;
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = quiet_application(said);
-    apply_options(*app->Options(), p, 100, true, &said);
-    // The trial problem has no Hessian: hessian=differences|bfgs is tried as L-BFGS.
-    if (p.text("hessian") != "lbfgs")
-      app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    // The trial problem has no Hessian: every hessian= is tried as L-BFGS.
+    apply_options(*app->Options(), p, 100, true, true, &said);
     // Options that each pass but cannot run: a trial solve says so.
     if (app->Initialize("") != Ipopt::Solve_Succeeded)
       throw InputError("solver 'ipopt': Ipopt cannot start with these options (" +
@@ -420,39 +419,78 @@ class IpoptSolver final : public Optimizer {
     // The keep-start rule below compares paper fitness: two counted calls.
     const double f_start = problem.fitness(start.data());
 
-    Ipopt::SmartPtr<Nlp> nlp =
-        new Nlp(problem, start, ctx.budget, ctx.used, [&] {
-          const std::string h = params().text("hessian");  // a copy: params() is a temporary
-          return h == "differences" ? Nlp::Hessian::differences
-                 : h == "bfgs"      ? Nlp::Hessian::bfgs
-                                    : Nlp::Hessian::lbfgs;
-        }());
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    apply_options(*app->Options(), params(), ctx.budget, ctx.x0.has_value());
-    // Initialize(""): no ipopt.opt read from the current folder (a file
-    // there would change every run unseen).
-    if (app->Initialize("") != Ipopt::Solve_Succeeded)
-      throw std::runtime_error("ipopt: initialisation failed");
-    const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(nlp);
-    if (nlp->error_) std::rethrow_exception(nlp->error_);
-
-    // The start or Ipopt's final point: verified first, then paper fitness.
-    const std::vector<double>& fin = nlp->final_x_;
-    const double f_final = fin.empty() ? INFINITY : problem.fitness(fin.data());
-    const size_t pick = pick_best(problem, {{&start, f_start}, {&fin, f_final}});
+    // One Ipopt solve from `start` with a given Hessian.
+    struct Polish {
+      std::vector<double> x;
+      double f = INFINITY;
+      Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
+      int iterations = 0;
+    };
+    auto polish = [&](Nlp::Hessian hessian, long budget) {
+      Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, start, budget, ctx.used, hessian);
+      Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+      apply_options(*app->Options(), params(), ctx.budget, ctx.x0.has_value(),
+                    hessian == Nlp::Hessian::lbfgs);
+      // Initialize(""): no ipopt.opt read from the current folder (a file
+      // there would change every run unseen).
+      if (app->Initialize("") != Ipopt::Solve_Succeeded)
+        throw std::runtime_error("ipopt: initialisation failed");
+      Polish out;
+      out.status = app->OptimizeTNLP(nlp);
+      if (nlp->error_) std::rethrow_exception(nlp->error_);
+      out.x = nlp->final_x_;
+      out.iterations = nlp->iterations_;
+      // The start or Ipopt's final point: verified first, then paper fitness.
+      if (!out.x.empty()) out.f = problem.fitness(out.x.data());
+      return out;
+    };
+    auto solved = [](Ipopt::ApplicationReturnStatus s) {
+      return s == Ipopt::Solve_Succeeded || s == Ipopt::Solved_To_Acceptable_Level;
+    };
+    const std::string h = params().text("hessian");  // a copy: params() is a temporary
+    std::vector<Polish> tries;
+    std::string msg;
+    if (h == "auto") {
+      // The dense BFGS first (fast where it works); where it ends unsolved
+      // or without a verified improvement on the start, L-BFGS from the same
+      // start with the rest of the budget, and the better of the two.
+      // BFGS gets a quarter of what is left: where it fails it tends to creep
+      // on with tiny steps until the budget ends (measured: bench/README.md).
+      const long left = ctx.budget - ctx.used();
+      tries.push_back(polish(Nlp::Hessian::bfgs, ctx.used() + std::max(1L, left / 4)));
+      const Polish& b = tries.back();
+      const bool improved = pick_best(problem, {{&start, f_start}, {&b.x, b.f}}) == 1;
+      if ((!solved(b.status) || !improved) && ctx.used() < ctx.budget) {
+        msg = std::string("BFGS: Ipopt ") + status_name(b.status) + " after " +
+              std::to_string(b.iterations) + " iterations" +
+              (improved ? "" : ", no verified improvement") + "; then L-BFGS: ";
+        tries.push_back(polish(Nlp::Hessian::lbfgs, ctx.budget));
+      }
+    } else {
+      tries.push_back(polish(h == "differences" ? Nlp::Hessian::differences
+                             : h == "bfgs"      ? Nlp::Hessian::bfgs
+                                                : Nlp::Hessian::lbfgs,
+                             ctx.budget));
+    }
+    std::vector<Candidate> candidates = {{&start, f_start}};
+    for (const Polish& t : tries) candidates.push_back({&t.x, t.f});
+    const size_t pick = pick_best(problem, candidates);
+    // The status and iterations of the polish kept (the last one if the start is kept).
+    const Polish& kept = tries[pick == 0 ? tries.size() - 1 : pick - 1];
+    const Ipopt::ApplicationReturnStatus st = kept.status;
     Outcome out;
-    out.x = pick == 0 ? start : fin;
-    const double f = pick == 0 ? f_start : f_final;
-    std::string msg = std::string("Ipopt ") + status_name(st) + " after " +
-                      std::to_string(nlp->iterations_) + " iterations";
+    out.x = pick == 0 ? start : kept.x;
+    const double f = pick == 0 ? f_start : kept.f;
+    msg += std::string("Ipopt ") + status_name(tries.back().status) + " after " +
+           std::to_string(tries.back().iterations) + " iterations";
+    if (tries.size() > 1 && pick == 1) msg += "; the BFGS point is kept (better)";
     if (pick == 0)
       msg += "; no verified improvement in paper fitness, start kept";
     else if (!(f < f_start))
       msg += "; the start fails verification, the verified polished point is kept";
-    const bool solved = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
     if (st == Ipopt::User_Requested_Stop || st == Ipopt::Maximum_Iterations_Exceeded)
       out.status = Status::budget_exhausted;
-    else if (solved)
+    else if (solved(st))
       out.status = Status::converged;
     else if (st == Ipopt::Search_Direction_Becomes_Too_Small)
       out.status = Status::stalled;
