@@ -1,7 +1,20 @@
 // The SIMD fitness kernel (problem/simd_fitness.hpp), templated on xsimd's
 // arch; included only by the per-arch translation units (simd_avx2.cpp,
 // simd_avx512.cpp), which are compiled with that arch's flags.
+//
+// Each of them first defines ARMPLAN_SIMD_TU (the namespace of its kernel)
+// and renames the namespace xsimd (header-only) to one of its own: an
+// inline function that two files compiled with different flags both emit
+// is one symbol to the linker, which keeps one copy for every caller (the
+// AVX-512 file's xsimd helpers, __kernel_rem_pio2, could otherwise run on an
+// AVX2-only CPU). What the kernels share with the rest of armplan is
+// out of line in baseline files (posture_from_task, the coefficient
+// templates) or inlined.
 #pragma once
+
+#ifndef ARMPLAN_SIMD_TU
+#error "define ARMPLAN_SIMD_TU (and rename xsimd) before including simd_fitness_impl.hpp"
+#endif
 
 #include <xsimd/xsimd.hpp>
 
@@ -14,7 +27,7 @@
 #include "problem/trajectory.hpp"
 #include "problem/trajectory_problem.hpp"
 
-namespace armplan::simd::detail {
+namespace armplan::simd::ARMPLAN_SIMD_TU::detail {
 
 // One lane's decoded chromosome, in double, as TrajectoryProblem::criteria
 // decodes it: coefficients by the same templates (the same bits).
@@ -185,4 +198,4 @@ void scores(const TrajectoryProblem& p, const double* const* xs, int count, Scor
   }
 }
 
-}  // namespace armplan::simd::detail
+}  // namespace armplan::simd::ARMPLAN_SIMD_TU::detail

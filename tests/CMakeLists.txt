@@ -45,6 +45,15 @@ if(ARMPLAN_WITH_MPI AND MPIEXEC_EXECUTABLE)
 endif()
 add_subdirectory(fuzz)
 
+# The SIMD objects share no function with vector instructions with the
+# rest of armplan (tests/simd_symbols.sh says why).
+add_test(NAME Simd.NoVectorCodeSharedWithBaseline
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simd_symbols.sh $<TARGET_FILE:armplan_problem>
+          $<TARGET_FILE:armplan_optimizers> $<TARGET_FILE:armplan_ga> $<TARGET_FILE:armplan_solvers>
+          $<TARGET_FILE:armplan_bench> $<TARGET_FILE:armplan_app> $<TARGET_FILE:armplan_problem_io>
+          $<TARGET_FILE:armplan_ipopt> $<TARGET_FILE:armplan_nlopt> $<TARGET_FILE:armplan_ceres>
+          $<TARGET_FILE:armplan_pagmo>)
+
 # The C++ package: cmake --install into a temporary prefix, then
 # examples/custom-solver built against it with find_package(armplan) and run.
 # Not in a sanitizer build (its installed libraries need the sanitizer's
