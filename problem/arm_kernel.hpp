@@ -81,16 +81,16 @@ inline void sin_cos(const T& a, T* s, T* c) {
 // in it: the loops unroll and the state stays in registers.
 // The arm's constants as arm_state_from_angles reads them: pointers into a
 // Robot, or into local copies a caller keeps (then the compiler knows that
-// the outputs cannot overwrite them and keeps them in registers).
+// the outputs cannot overwrite them and keeps them in registers). An
+// aggregate, no function: an inline function here would be compiled into the
+// SIMD files with their AVX flags too, and the linker keeps one copy for all
+// (tests/simd_symbols.sh).
 struct ArmConstants {
   int n;
   const double* lengths;
   const double* masses;
   double gravity;
 };
-inline ArmConstants constants_of(const Robot& robot) {
-  return {robot.dof(), robot.lengths.data(), robot.masses.data(), robot.gravity};
-}
 
 template <int N, bool dynamics, typename T>
 inline void arm_state_from_angles(const ArmConstants& arm, const T* sn, const T* cs, const T* qd,
@@ -160,7 +160,8 @@ inline void arm_state(const Robot& robot, const T* q, const T* qd, const T* qdd,
   const int n = N > 0 ? N : robot.dof();
   Scratch<T, N> sn(n), cs(n);
   link_sin_cos<N>(n, q, sn.data(), cs.data());
-  arm_state_from_angles<N, dynamics>(constants_of(robot), sn.data(), cs.data(), qd, qdd, p, tau);
+  const ArmConstants arm{n, robot.lengths.data(), robot.masses.data(), robot.gravity};
+  arm_state_from_angles<N, dynamics>(arm, sn.data(), cs.data(), qd, qdd, p, tau);
 }
 
 }  // namespace armplan::detail
