@@ -74,11 +74,6 @@ inline void sin_cos(const T& a, T* s, T* c) {
   *c = sc.second;
 }
 
-// The arm's state from the sines and cosines of its absolute link angles
-// (sn, cs: n each, phi_k = q_1 + ... + q_k): p, the joint end points (n);
-// tau (n) only when `dynamics`, then qd and qdd are read. Gravity acts along
-// -y, folded in as an upward acceleration of the base (a_0 = g e_y). No call
-// in it: the loops unroll and the state stays in registers.
 // The arm's constants as arm_state_from_angles reads them: pointers into a
 // Robot, or into local copies a caller keeps (then the compiler knows that
 // the outputs cannot overwrite them and keeps them in registers). An
@@ -92,6 +87,11 @@ struct ArmConstants {
   double gravity;
 };
 
+// The arm's state from the sines and cosines of its absolute link angles
+// (sn, cs: n each, phi_k = q_1 + ... + q_k): p, the joint end points (n);
+// tau (n) only when `dynamics`, then qd and qdd are read. Gravity acts along
+// -y, folded in as an upward acceleration of the base (a_0 = g e_y). No call
+// in it: the loops unroll and the state stays in registers.
 template <int N, bool dynamics, typename T>
 inline void arm_state_from_angles(const ArmConstants& arm, const T* sn, const T* cs, const T* qd,
                                   const T* qdd, Vec2<T>* p, T* tau) {

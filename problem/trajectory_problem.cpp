@@ -193,18 +193,24 @@ void with_joints(int n, Fn&& fn) {
   }
 }
 
-// Visits every (obstacle, link) pair of a posture (p: the joint end points)
-// in the constraint order: fn(obstacle, link, squared distance from the
-// obstacle's centre to the link).
+// Visits every (obstacle, link) pair of a posture (p: the end points of its
+// `links` links) in the constraint order: fn(obstacle, its index, link,
+// squared distance from the obstacle's centre to the link). The obstacle is
+// a local copy the callers' sums cannot overwrite; the link count is a
+// run-time int: with p.size() of a std::array GCC unrolls the loop and the
+// paper fitness costs 904 instructions per sample instead of 899
+// (callgrind, paper-obstacle).
 template <typename P, typename Fn>
-void for_each_link_obstacle(const std::vector<Circle>& obstacles, const P& p, Fn&& fn) {
+void for_each_link_obstacle(const std::vector<Circle>& obstacles, const P& p, int links, Fn&& fn) {
   using V = std::decay_t<decltype(p[0])>;
   using T = decltype(V::x);
-  for (size_t o = 0; o < obstacles.size(); ++o) {
+  const Circle* circles = obstacles.data();
+  const int count = static_cast<int>(obstacles.size());
+  for (int o = 0; o < count; ++o) {
+    const Circle ob = circles[o];
     V base{T(0.0), T(0.0)};
-    for (size_t k = 0; k < p.size(); ++k) {
-      fn(static_cast<int>(o), static_cast<int>(k),
-         segment_distance2(base, p[k], obstacles[o].x, obstacles[o].y));
+    for (int k = 0; k < links; ++k) {
+      fn(ob, o, k, segment_distance2(base, p[k], ob.x, ob.y));
       base = p[k];
     }
   }
@@ -312,7 +318,7 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
     steps = 0;
   };
   with_joints<double>(n, [&](auto N) {
-  // Torque limits and their tolerated excess, and the obstacles, in locals too.
+  // Torque limits and their tolerated excess in locals too.
   detail::Values<double, N.value> limit, slack;
   detail::size_to<double, N.value>(limit, n);
   detail::size_to<double, N.value>(slack, n);
@@ -320,8 +326,6 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
     limit[i] = s.robot.torque_limits[i];
     slack[i] = s.torque_tolerance * limit[i];
   }
-  const Circle* obstacles = s.obstacles.data();
-  const int num_obstacles = static_cast<int>(s.obstacles.size());
   for_each_state<N.value>(s.robot, traj, s.samples_per_segment, true, [&](const auto& st) {
     for (int i = 0; i < n; ++i) {
       const double excess = std::abs(st.tau[i]) - limit[i];
@@ -334,18 +338,12 @@ Criteria TrajectoryProblem::criteria(const double* x) const {
       step_y[steps] = st.p[n - 1].y - tip_prev.y;
       if (++steps == kSteps) add_steps();
     }
-    for (int o = 0; o < num_obstacles; ++o) {
-      const Circle ob = obstacles[o];
-      Vec2<double> base{0.0, 0.0};
-      for (int k = 0; k < n; ++k) {
-        const double d2 = segment_distance2(base, st.p[k], ob.x, ob.y);
-        if (d2 < ob.radius * ob.radius) {
-          collision = true;
-          penetration += ob.radius - std::sqrt(d2);
-        }
-        base = st.p[k];
+    for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int, int, double d2) {
+      if (d2 < ob.radius * ob.radius) {
+        collision = true;
+        penetration += ob.radius - std::sqrt(d2);
       }
-    }
+    });
     tip_prev = st.p[n - 1];
   });
   });
@@ -412,8 +410,8 @@ Verification TrajectoryProblem::verify(const double* x) const {
         v.peak_joint = i;
       }
     }
-    for_each_link_obstacle(s.obstacles, st.p, [&](int o, int, double d2) {
-      v.min_clearance = std::min(v.min_clearance, std::sqrt(d2) - s.obstacles[o].radius);
+    for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int, int, double d2) {
+      v.min_clearance = std::min(v.min_clearance, std::sqrt(d2) - ob.radius);
     });
   });
   });
@@ -472,8 +470,8 @@ template <typename T>
         const T r = st.tau[i] / ((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
         constraints[rows.torque(sample, i)] = r * r - 1.0;
       }
-      for_each_link_obstacle(s.obstacles, st.p, [&](int o, int k, const T& d2) {
-        const double R = s.obstacles[o].radius + s.clearance_margin;
+      for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int k, const T& d2) {
+        const double R = ob.radius + s.clearance_margin;
         constraints[rows.clearance(sample, o, k)] = 1.0 - d2 / (R * R);
       });
     }

@@ -278,6 +278,15 @@ TEST(LagrangianHessian, DifferencesOfGradientsMatchTheClosedForm) {
 // iterations, at most one per iteration, as L-BFGS), and on paper-obstacle
 // from the GA's best gives a verified polish as good as the L-BFGS one (same
 // basin, 1e-7).
+// Options for a polish from the GA's best of `seed` (its default budget).
+static RunOptions polish_of_ga(const Problem& p, std::uint64_t seed) {
+  RunOptions ga;
+  ga.seed = seed;
+  RunOptions polish;
+  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  return polish;
+}
+
 static long iterations_of(const Result& r) { return std::stol(r.message.substr(r.message.find("after ") + 6)); }
 
 static void check_ipopt_hessian(const std::string& hessian) {
@@ -302,10 +311,7 @@ static void check_ipopt_hessian(const std::string& hessian) {
     EXPECT_LE(r.evaluations.jacobian, iterations_of(r) + 1) << r.message;
   }
   const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
-  RunOptions ga;
-  ga.seed = 1;
-  RunOptions polish;
-  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  const RunOptions polish = polish_of_ga(p, 1);
   const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
   const Result other = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", hessian}});
   EXPECT_TRUE(p.verify(other.x.data()).feasible);
@@ -329,10 +335,7 @@ TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) { check_ipopt
 // cost of both runs.
 TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
   const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
-  RunOptions ga;
-  ga.seed = 1;
-  RunOptions polish;
-  polish.x0 = run_spec(default_registry(), "ga", p, ga).x;
+  const RunOptions polish = polish_of_ga(p, 1);
   const Result bfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "bfgs"}});
   const Result autoh = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "auto"}});
   EXPECT_EQ(autoh.x, bfgs.x) << autoh.message;
