@@ -7,6 +7,7 @@
 #include "test_util.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <chrono>
 #include <functional>
 #include <cmath>
@@ -251,13 +252,14 @@ TEST(BenchResume, KilledBenchNeitherLosesNorDuplicates) {
     }
     _exit(0);
   }
-  // Wait until at least 2 runs are written, then kill it mid-flight.
+  // Wait until at least 2 runs are written, then kill it mid-flight. Only
+  // lines that end in a newline count: a record being written is seen
+  // partly (getline would count it, and read_runs rightly drops it).
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60)) {
     std::ifstream in(dir / "runs.jsonl");
-    std::string l;
-    int lines = 0;
-    while (std::getline(in, l)) ++lines;
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const long lines = std::count(text.begin(), text.end(), '\n');
     if (lines >= 2) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
