@@ -13,7 +13,10 @@ add_library(armplan_problem
   trajectory_problem.cpp
   simd_fitness.cpp
   simd_avx2.cpp
-  simd_avx512.cpp)
+  simd_avx512.cpp
+  smooth_tangents.cpp
+  smooth_tangents_avx2.cpp
+  smooth_tangents_avx512.cpp)
 add_library(armplan::problem ALIAS armplan_problem)
 # The SIMD fitness kernels (simd_fitness.hpp): xsimd's batch types from
 # Debian (libxsimd-dev, header-only), one translation unit per instruction
@@ -28,6 +31,13 @@ set_source_files_properties(simd_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mf
 # deliberately undefined registers (_mm512_undefined_pd; GCC bug 105593).
 set_source_files_properties(simd_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx512dq;-mavx512cd;-mavx512bw;-mavx512vl;-mavx2;-mfma;$<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>")
+# The smooth form's derivative kernel (smooth_tangents.hpp): one source,
+# three files, three instruction sets, contraction off in all (the same bits).
+set_source_files_properties(smooth_tangents.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(smooth_tangents_avx2.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx2;-mfma;-ffp-contract=off")
+set_source_files_properties(smooth_tangents_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx512f;-mavx512dq;-mavx512cd;-mavx512bw;-mavx512vl;-mavx2;-mfma;-ffp-contract=off")
 target_include_directories(armplan_problem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armplan>)
 target_link_libraries(armplan_problem PUBLIC Eigen3::Eigen PRIVATE Threads::Threads)

@@ -9,6 +9,7 @@
 
 #include "problem/arm_kernel.hpp"
 #include "problem/simd_fitness.hpp"
+#include "problem/smooth_tangents.hpp"
 #include "problem/scalar.hpp"
 
 namespace armplan {
@@ -442,7 +443,10 @@ std::vector<Sample> TrajectoryProblem::dense_samples(const double* x) const {
 // c^2 - 1 on the cosine of the final posture's elbow.
 template <typename T>
 // Flattened: every Jet operation inlined (Eigen's otherwise stay calls).
-[[gnu::flatten]] void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints) const {
+// positions (double only, when not null): every sample's joint end points
+// appended, [sample][joint][x, y].
+[[gnu::flatten]] void TrajectoryProblem::smooth_value(const T* x, T* objective, T* constraints,
+                                                      std::vector<double>* positions) const {
   using std::sqrt;
   const Scenario& s = scenario_;
   const int n = layout_.joints;
@@ -475,6 +479,13 @@ template <typename T>
         constraints[rows.clearance(sample, o, k)] = 1.0 - d2 / (R * R);
       });
     }
+    if constexpr (std::is_same_v<T, double>) {
+      if (positions)
+        for (int k = 0; k < n; ++k) {
+          positions->push_back(st.p[k].x);
+          positions->push_back(st.p[k].y);
+        }
+    }
     tip_prev = st.p[n - 1];
     ++sample;
   });
@@ -494,7 +505,106 @@ WorstConstraint TrajectoryProblem::worst_constraint(const double* x) const {
   return w;
 }
 
+// The chain rule of smooth_value written out (smooth_tangents_impl.hpp says
+// how), one chunk of kJetWidth directions at a time: the trajectory's
+// coefficients and durations differentiated by Jets here (once per segment
+// and joint: cheap), the per-sample work in the kernel, in doubles. The same
+// derivatives as smooth_autodiff's to rounding (tests/gradient_test.cpp).
+void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
+                                        const std::vector<double>& positions, double* gradient,
+                                        double* jacobian) const {
+  static_assert(tangents::kWidth == kJetWidth);
+  constexpr int W = kJetWidth;
+  const Scenario& s = scenario_;
+  const int n = layout_.joints;
+  const int dim = dimension();
+  const Decoded<double> d = decode(s, layout_, x);
+  const Trajectory<double> traj = make_trajectory(layout_, d);
+  const int segments = traj.segments();
+  std::vector<double> coefficients, derivatives, durations, limits, obstacles;
+  for (int sg = 0; sg < segments; ++sg) {
+    durations.push_back(traj.duration(sg));
+    for (int j = 0; j < n; ++j) {
+      for (double c : traj.coefficients(sg, j)) coefficients.push_back(c);
+      for (double e : traj.derivatives(sg, j)) derivatives.push_back(e);
+    }
+  }
+  for (int i = 0; i < n; ++i) limits.push_back((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
+  for (const Circle& ob : s.obstacles)
+    for (double v : {ob.x, ob.y, ob.radius + s.clearance_margin}) obstacles.push_back(v);
+  std::vector<double> coefficient_tangents(static_cast<size_t>(segments) * n * 6 * W),
+      duration_tangents(static_cast<size_t>(segments) * W);
+  tangents::Input in;
+  in.joints = n;
+  in.segments = segments;
+  in.per_segment = s.samples_per_segment;
+  in.dim = dim;
+  in.dynamics = jacobian != nullptr;
+  in.positions = positions.data();
+  in.coefficients = coefficients.data();
+  in.derivatives = derivatives.data();
+  in.durations = durations.data();
+  in.coefficient_tangents = coefficient_tangents.data();
+  in.duration_tangents = duration_tangents.data();
+  in.masses = s.robot.masses.data();
+  in.limits = limits.data();
+  in.gravity = s.robot.gravity;
+  in.obstacles = obstacles.data();
+  in.obstacle_count = static_cast<int>(s.obstacles.size());
+  in.smoothing = s.smoothing;
+  in.weights = s.weights;
+  const ConstraintLayout rows = constraint_layout();
+  std::vector<Jet> xj(dim);
+  for (int c0 = 0; c0 < dim; c0 += W) {
+    in.c0 = c0;
+    in.width = std::min(W, dim - c0);
+    for (int i = 0; i < dim; ++i) {
+      xj[i] = Jet(x[i]);
+      if (i >= c0 && i < c0 + W) xj[i].v[i - c0] = 1.0;
+    }
+    const Decoded<Jet> dj = decode(s, layout_, xj.data());
+    const Trajectory<Jet> tj = make_trajectory(layout_, dj);
+    double* ct = coefficient_tangents.data();
+    for (int sg = 0; sg < segments; ++sg) {
+      for (int i = 0; i < W; ++i) duration_tangents[sg * W + i] = tj.duration(sg).v[i];
+      for (int j = 0; j < n; ++j)
+        for (const Jet& c : tj.coefficients(sg, j))
+          for (int i = 0; i < W; ++i) *ct++ = c.v[i];
+    }
+    double g[W];
+    tangents::run(arch, in, g, jacobian);
+    if (gradient)
+      for (int i = 0; i < in.width; ++i) gradient[c0 + i] = g[i];
+    if (jacobian) {
+      const Jet& ec = dj.elbow_cosine;
+      for (int i = 0; i < in.width; ++i)
+        jacobian[static_cast<std::ptrdiff_t>(rows.reach()) * dim + c0 + i] = 2.0 * ec.a * ec.v[i];
+    }
+  }
+}
+
 void TrajectoryProblem::evaluate_smooth(const double* x, double* objective,
+                                        double* gradient, double* constraints,
+                                        double* jacobian) const {
+  if (!gradient && !jacobian) {
+    smooth_value<double>(x, objective, constraints);
+    return;
+  }
+  smooth_derivatives(simd::best_arch(), x, objective, gradient, constraints, jacobian);
+}
+
+void TrajectoryProblem::smooth_derivatives(simd::Arch arch, const double* x, double* objective,
+                                           double* gradient, double* constraints,
+                                           double* jacobian) const {
+  // The values (and the joint end points the derivatives need: no second
+  // sincos) by the value code, then the derivatives.
+  std::vector<double> positions;
+  positions.reserve(static_cast<size_t>(criteria_samples()) * layout_.joints * 2);
+  smooth_value<double>(x, objective, constraints, &positions);
+  smooth_tangents(arch, x, positions, gradient, jacobian);
+}
+
+void TrajectoryProblem::smooth_autodiff(const double* x, double* objective,
                                         double* gradient, double* constraints,
                                         double* jacobian) const {
   const int dim = dimension();

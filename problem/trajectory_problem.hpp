@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "problem/problem.hpp"
+#include "problem/simd_fitness.hpp"
 #include "problem/scenario.hpp"
 #include "problem/trajectory.hpp"
 
@@ -119,6 +120,17 @@ class TrajectoryProblem final : public Problem {
   std::vector<Sample> dense_samples(const double* x) const;  // verification grid
   // The smooth form's worst constraint at x (uncounted, for reports).
   WorstConstraint worst_constraint(const double* x) const;
+  // The smooth form with its derivatives by forward-mode autodiff (Ceres'
+  // Jets) through smooth_value: the reference the analytic derivatives that
+  // evaluate_smooth computes are tested against (tests/gradient_test.cpp).
+  // Uncounted; not what the solvers call (2x slower).
+  void smooth_autodiff(const double* x, double* objective, double* gradient,
+                       double* constraints, double* jacobian) const;
+  // What evaluate_smooth computes with derivatives, by the derivative kernel
+  // of `arch` (problem/smooth_tangents.hpp; evaluate_smooth uses
+  // simd::best_arch()): every kernel gives the same bits. Uncounted.
+  void smooth_derivatives(simd::Arch arch, const double* x, double* objective, double* gradient,
+                          double* constraints, double* jacobian) const;
 
  protected:
   double evaluate_fitness(const double* x) const override;
@@ -137,7 +149,13 @@ class TrajectoryProblem final : public Problem {
  private:
   Score score_of(const Criteria& c) const;
   template <typename T>
-  void smooth_value(const T* x, T* objective, T* constraints) const;
+  void smooth_value(const T* x, T* objective, T* constraints,
+                    std::vector<double>* positions = nullptr) const;
+  // The smooth form's gradient and (when jacobian is not null) constraint
+  // Jacobian by the chain rule written out (trajectory_problem.cpp), from
+  // the joint end points smooth_value recorded (positions).
+  void smooth_tangents(simd::Arch arch, const double* x, const std::vector<double>& positions,
+                       double* gradient, double* jacobian) const;
 
   Scenario scenario_;
   Layout layout_;

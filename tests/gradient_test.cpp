@@ -11,6 +11,7 @@
 
 #include "problem/io/scenario_yaml.hpp"
 #include "problem/robot.hpp"
+#include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
 using namespace armplan;
@@ -234,4 +235,72 @@ TEST(Constraints, NamedRowsHoldWhatTheirNamesSay) {
 TEST(Gradient, MultiPassJacobianMatchesFiniteDifferences) {
   check_derivatives_of(load_scenario_file(std::string(ARMPLAN_SOURCE_DIR) + "/scenarios/two-link.yaml"),
                        "two-link", 11);
+}
+
+// The analytic derivatives (the chain rule written out) against forward-mode
+// autodiff through the value code (smooth_autodiff: Ceres' Jets), on shipped
+// scenarios and suite instances of every shape the suite has: 2 to 5 joints,
+// 0 to 3 via points, 0 to 3 obstacles, payloads; 2 passes of 9 directions
+// where there are more than 9 genes. Values: bit for bit those of the
+// value-only call; the derivative kernels of every instruction set the CPU
+// has: bit for bit the baseline kernel's. Derivatives: to rounding, 1e-9 of the row's largest
+// entry (the two round differently where the trajectory's coefficients
+// cancel: up to 5e-11 seen on via/m3-obstacle/3's torque rows and on a final
+// sample's clearance row, whose true derivative in t_2 is 0: 3e-13 here,
+// -1.2e-11 by the Jets); a wrong or missing term would be off by far more.
+TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
+  std::vector<Scenario> scenarios = {*builtin_scenario("paper-free"),
+                                     *builtin_scenario("paper-obstacle"),
+                                     load_scenario_file(std::string(ARMPLAN_SOURCE_DIR) +
+                                                        "/scenarios/two-link.yaml")};
+  for (const char* id : {"obstacles/k1/1", "obstacles/k3/3", "arms/n2/1", "arms/n4/3",
+                         "arms/n5/4", "via/m2-free/2", "via/m3-obstacle/3",
+                         "payload/x3/5"})
+    scenarios.push_back(suite_instance(id));
+  for (const Scenario& sc : scenarios) {
+    const TrajectoryProblem p(sc);
+    const int n = p.dimension(), m = p.num_constraints();
+    for (const auto& x : sample_points(p, 6, 7)) {
+      double f, fa, f0;
+      std::vector<double> g(n), c(m), J(m * n), ga(n), ca(m), Ja(m * n), c0(m);
+      p.smooth(x.data(), &f, g.data(), c.data(), J.data());
+      p.smooth(x.data(), &f0, nullptr, c0.data(), nullptr);
+      EXPECT_EQ(f, f0) << sc.name;
+      EXPECT_EQ(c, c0) << sc.name;
+      p.smooth_autodiff(x.data(), &fa, ga.data(), ca.data(), Ja.data());
+      double gscale = 1;
+      for (double v : ga) gscale = std::max(gscale, std::abs(v));
+      for (int i = 0; i < n; ++i)
+        EXPECT_NEAR(g[i], ga[i], 1e-9 * gscale) << sc.name << " gradient " << i;
+      int bad = 0;
+      for (int r = 0; r < m; ++r) {
+        double rscale = 1;
+        for (int i = 0; i < n; ++i) rscale = std::max(rscale, std::abs(Ja[r * n + i]));
+        for (int i = 0; i < n; ++i)
+          if (!(std::abs(J[r * n + i] - Ja[r * n + i]) <= 1e-9 * rscale) && ++bad < 5)
+            ADD_FAILURE() << sc.name << " row " << r << " (" << p.constraint_layout().describe_text(r)
+                          << ") col " << i << ": " << J[r * n + i] << " autodiff " << Ja[r * n + i];
+      }
+      EXPECT_EQ(bad, 0) << sc.name;
+      // The gradient alone (no Jacobian asked for) is the same.
+      std::vector<double> g1(n);
+      p.smooth(x.data(), &f, g1.data(), nullptr, nullptr);
+      EXPECT_EQ(g1, g) << sc.name;
+      // Every derivative kernel this CPU runs gives the baseline kernel's bits.
+      std::vector<double> gb(n), cb(m), Jb(m * n);
+      double fb;
+      p.smooth_derivatives(simd::Arch::none, x.data(), &fb, gb.data(), cb.data(), Jb.data());
+      for (simd::Arch arch : {simd::Arch::avx2, simd::Arch::avx512}) {
+        if (arch == simd::Arch::avx512 && simd::best_arch() != simd::Arch::avx512) continue;
+        if (simd::best_arch() == simd::Arch::none) continue;
+        std::vector<double> gk(n), ck(m), Jk(m * n);
+        double fk;
+        p.smooth_derivatives(arch, x.data(), &fk, gk.data(), ck.data(), Jk.data());
+        EXPECT_EQ(fk, fb) << sc.name << " " << simd::to_string(arch);
+        EXPECT_EQ(gk, gb) << sc.name << " " << simd::to_string(arch);
+        EXPECT_EQ(ck, cb) << sc.name << " " << simd::to_string(arch);
+        EXPECT_EQ(Jk, Jb) << sc.name << " " << simd::to_string(arch);
+      }
+    }
+  }
 }

@@ -1,13 +1,16 @@
 #!/bin/bash
-# The SIMD kernels' object files (compiled with AVX2 / AVX-512 flags) must not
+# The SIMD kernels' object files (compiled with AVX2 / AVX-512 flags: the
+# fitness kernels simd_avx*.cpp, the smooth form's derivative kernels
+# smooth_tangents_avx*.cpp) must not
 # hand vector instructions to baseline code through the linker: an inline
 # function that a SIMD file and another file both emit is one (weak) symbol,
 # and the linker keeps one copy for every caller. For every weak symbol that
-# simd_avx2.cpp.o or simd_avx512.cpp.o defines and any other object of the
+# one of them defines and any other object of the
 # given archives (the other SIMD file too) defines, its copy must contain no VEX or
 # EVEX instruction (a register %ymm/%zmm/%k, or a mnemonic starting with v).
 # A symbol of the SIMD files alone is theirs (problem/simd_fitness_impl.hpp
-# puts their kernel and xsimd in namespaces of their own).
+# and problem/smooth_tangents_impl.hpp put their kernels, and xsimd, in
+# namespaces of their own).
 # usage: simd_symbols.sh ARCHIVE...   (the first holds the SIMD objects)
 set -euo pipefail
 tmp=$(mktemp -d)
@@ -20,7 +23,7 @@ for a in "$@"; do
   i=$((i + 1))
 done
 weak() { nm --defined-only "$1" | awk '$2 == "W" || $2 == "V" || $2 == "u" { print $3 }' | sort -u; }
-simd=$(find "$tmp/0" -name 'simd_avx*.o')
+simd=$(find "$tmp/0" -name '*_avx2.cpp.o' -o -name '*_avx512.cpp.o')
 [ -n "$simd" ] || { echo "no SIMD object in $1"; exit 1; }
 checked=0
 bad=0

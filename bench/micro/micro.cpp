@@ -129,7 +129,10 @@ void BM_SmoothValues(benchmark::State& st) {
 }
 BENCHMARK(BM_SmoothValues);
 
-// Objective, gradient, constraints and Jacobian by forward-mode autodiff.
+// Objective, gradient, constraints and Jacobian as the solvers get them:
+// values by the value code, derivatives by the analytic kernel
+// (smooth_tangents.hpp) of the widest instruction set the CPU has
+// (ARMPLAN_SIMD=none|avx2 caps it).
 void BM_SmoothAutodiff(benchmark::State& st) {
   const auto& p = problem();
   const int n = p.dimension(), m = p.num_constraints();
@@ -141,6 +144,44 @@ void BM_SmoothAutodiff(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_SmoothAutodiff);
+
+// The same with the derivative kernel of one instruction set (the argument:
+// 0 baseline x86-64, 1 AVX2, 2 AVX-512), to compare them in one run.
+void BM_SmoothKernel(benchmark::State& st) {
+  const simd::Arch arch = st.range(0) == 2   ? simd::Arch::avx512
+                          : st.range(0) == 1 ? simd::Arch::avx2
+                                             : simd::Arch::none;
+  if ((arch == simd::Arch::avx512 && simd::best_arch() != simd::Arch::avx512) ||
+      (arch == simd::Arch::avx2 && simd::best_arch() == simd::Arch::none)) {
+    st.SkipWithError("this CPU lacks the instruction set");
+    return;
+  }
+  const auto& p = problem();
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> g(n), c(m), J(n * m);
+  double f;
+  for (auto _ : st) {
+    p.smooth_derivatives(arch, kX.data(), &f, g.data(), c.data(), J.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+  st.SetLabel(simd::to_string(arch));
+}
+BENCHMARK(BM_SmoothKernel)->Arg(0)->Arg(1)->Arg(2);
+
+// The same by forward-mode autodiff through the value code (Ceres' Jets):
+// what evaluate_smooth computed before the analytic kernel, kept as its
+// reference (TrajectoryProblem::smooth_autodiff). Uncounted.
+void BM_SmoothJets(benchmark::State& st) {
+  const auto& p = problem();
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> g(n), c(m), J(n * m);
+  double f;
+  for (auto _ : st) {
+    p.smooth_autodiff(kX.data(), &f, g.data(), c.data(), J.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+BENCHMARK(BM_SmoothJets);
 
 // The same by central finite differences (2n + 1 value evaluations).
 void BM_SmoothFiniteDifferences(benchmark::State& st) {

@@ -1,0 +1,286 @@
+// The kernel of smooth_tangents.hpp, included only by smooth_tangents.cpp
+// (baseline), smooth_tangents_avx2.cpp and smooth_tangents_avx512.cpp, each
+// compiled with its instruction set's flags and -ffp-contract=off.
+//
+// Each first defines ARMPLAN_TANGENTS_TU, the namespace of its copy: an
+// inline function two files compiled with different flags both emit is one
+// symbol to the linker, which keeps one copy for every caller (an AVX-512
+// copy could run on a CPU without it; tests/simd_symbols.sh). So everything
+// here is in that namespace or a plain C call (sqrt), and the types
+// the standard library's templates are instantiated with are its own.
+//
+// The chain rule of TrajectoryProblem::smooth_value, per sample:
+// - polynomials: q = sum c_k t^k with t = frac * duration, so
+//   dq = sum dc_k t^k + qd frac d(duration) (likewise qd with qdd, qdd with
+//   the jerk);
+// - kinematics: phi_k = q_1 + .. + q_k, r_k = l_k (cos, sin) phi_k (from
+//   the joint end points the value code recorded: p_k - p_{k-1}), so
+//   dr_k = (-r_k.y, r_k.x) dphi_k and dp_k = dp_{k-1} + dr_k;
+// - dynamics (arm_kernel.hpp's arm_state_from_angles): a_k = a_{k-1} +
+//   alpha_k (-r.y, r.x) - w_k^2 r_k differentiated in w, alpha and phi;
+//   F_k = F_{k+1} + m_k a_k; tau_k = tau_{k+1} + r_k x F_k;
+// - the rows (tau_i / limit_i)^2 - 1 and 1 - d^2 / R^2, d^2 = |b + u (p - b)
+//   - o|^2 at the closest point u of the link [b, p]: u is stationary there
+//   (or clamped to an end), so d(d^2) = 2 w . ((1 - u) db + u dp) with
+//   w = b + u (p - b) - o;
+// - the objective: b2 sum sabs(dq) + b3 sum chord + b4 t_T.
+#pragma once
+
+#if !defined(ARMPLAN_TANGENTS_TU) || !defined(ARMPLAN_TANGENTS_LANES)
+#error "define ARMPLAN_TANGENTS_TU and ARMPLAN_TANGENTS_LANES before including smooth_tangents_impl.hpp"
+#endif
+
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "problem/smooth_tangents.hpp"
+
+namespace armplan::tangents::ARMPLAN_TANGENTS_TU {
+namespace {
+
+constexpr int W = kWidth;
+// A tangent's kWidth directions padded to whole vector registers of the
+// file's instruction set (ARMPLAN_TANGENTS_LANES: 10 = 5 SSE2 registers,
+// 12 = 3 AVX2 ones) and aligned to them: with 9 GCC mixed vector and scalar
+// code and assembled registers from halves. The padding lanes start at 0
+// and are never read out; every lane is computed on its own, in the same
+// order in every file: the same bits.
+constexpr int L = ARMPLAN_TANGENTS_LANES;
+static_assert(L >= W);
+
+struct alignas(L % 4 == 0 ? 32 : 16) Tangent {
+  double v[L];
+};
+
+// A joint's state at one sample and its tangents.
+struct Joint {
+  double q, qd, qdd, q_prev, rx, ry, ax, ay, px, py;
+  Tangent dq, dqd, dqdd, dq_prev, dphi, dax, day, dpx, dpy;
+  // The tangents of c_k (q), k c_k (qd), k (k - 1) c_k (qdd) on the segment.
+  Tangent c[6], c1[5], c2[4];
+};
+
+inline void zero(Tangent& y) {
+  for (int i = 0; i < L; ++i) y.v[i] = 0.0;
+}
+inline void add_scaled(Tangent& y, double a, const Tangent& x) {
+  for (int i = 0; i < L; ++i) y.v[i] += a * x.v[i];
+}
+// sum_k c[k] t^k over `count` coefficients by Horner, in a local (through
+// `out` the compiler would store and reload it every step).
+inline void horner(const Tangent* c, int count, double t, Tangent& out) {
+  Tangent v = c[count - 1];
+  for (int k = count - 2; k >= 0; --k)
+    for (int i = 0; i < L; ++i) v.v[i] = v.v[i] * t + c[k].v[i];
+  out = v;
+}
+inline void write_row(double* row, int width, double a, const Tangent& x) {
+  if (width == W) {
+    for (int i = 0; i < W; ++i) row[i] = a * x.v[i];
+  } else {
+    for (int i = 0; i < width; ++i) row[i] = a * x.v[i];
+  }
+}
+
+template <int N>
+void kernel(const Input& in, double* gradient, double* jacobian) {
+  const int n = N > 0 ? N : in.joints;
+  const int dim = in.dim, width = in.width;
+  const int per_sample = n * (1 + in.obstacle_count);
+  const double e2 = in.smoothing * in.smoothing;
+  const double* weights = in.weights;
+  std::vector<Joint> joints(static_cast<std::size_t>(n));
+  Joint* J = joints.data();
+  Tangent g, dtip_prev_x, dtip_prev_y;
+  zero(g);
+  zero(dtip_prev_x);
+  zero(dtip_prev_y);
+  double tip_prev_x = 0.0, tip_prev_y = 0.0;
+  int sample = 0;
+  for (int sg = 0; sg < in.segments; ++sg) {
+    const double dur = in.durations[sg];
+    Tangent ddur;
+    zero(ddur);
+    for (int i = 0; i < W; ++i) ddur.v[i] = in.duration_tangents[sg * W + i];
+    add_scaled(g, weights[3], ddur);
+    const bool quintic = sg + 1 == in.segments;
+    const int terms = quintic ? 6 : 5;
+    for (int j = 0; j < n; ++j) {
+      const double* ct = in.coefficient_tangents + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6 * W;
+      Joint& jt = J[j];
+      for (int k = 0; k < 6; ++k) {
+        zero(jt.c[k]);
+        for (int i = 0; i < W; ++i) jt.c[k].v[i] = ct[k * W + i];
+      }
+      for (int k = 1; k < 6; ++k)
+        for (int i = 0; i < L; ++i) jt.c1[k - 1].v[i] = k * jt.c[k].v[i];
+      for (int k = 2; k < 6; ++k)
+        for (int i = 0; i < L; ++i) jt.c2[k - 2].v[i] = k * (k - 1) * jt.c[k].v[i];
+    }
+    for (int k = (sg == 0 ? 0 : 1); k < in.per_segment; ++k) {
+      const bool first = sg == 0 && k == 0;
+      const double frac = static_cast<double>(k) / (in.per_segment - 1);
+      const double t = dur * frac;
+      for (int j = 0; j < n; ++j) {
+        Joint& jt = J[j];
+        const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6;
+        const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + j) * 5;
+        // Values (Trajectory::joint_polynomial's expressions; c5 = 0 on a quartic).
+        jt.q = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
+        jt.qd = c[1] + t * (e[0] + t * (e[1] + t * (e[2] + t * 5.0 * c[5])));
+        jt.qdd = e[0] + t * (e[3] + t * (e[4] + t * 20.0 * c[5]));
+        horner(jt.c, terms, t, jt.dq);
+        add_scaled(jt.dq, jt.qd * frac, ddur);
+        if (in.dynamics) {
+          const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
+          horner(jt.c1, terms - 1, t, jt.dqd);
+          add_scaled(jt.dqd, jt.qdd * frac, ddur);
+          horner(jt.c2, terms - 2, t, jt.dqdd);
+          add_scaled(jt.dqdd, jerk * frac, ddur);
+        }
+      }
+      // Kinematics and the forward pass of the dynamics.
+      double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
+      Tangent dph, dw, dal, da_x, da_y, dp_x, dp_y;
+      zero(dph);
+      zero(dw);
+      zero(dal);
+      zero(da_x);
+      zero(da_y);
+      zero(dp_x);
+      zero(dp_y);
+      for (int l = 0; l < n; ++l) {
+        Joint& jt = J[l];
+        for (int i = 0; i < L; ++i) dph.v[i] += jt.dq.v[i];
+        // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
+        const double* pos = in.positions + (static_cast<std::ptrdiff_t>(sample) * n + l) * 2;
+        const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
+        p_x = pos[0];
+        p_y = pos[1];
+        for (int i = 0; i < L; ++i) {
+          dp_x.v[i] -= r_y * dph.v[i];
+          dp_y.v[i] += r_x * dph.v[i];
+        }
+        jt.px = p_x;
+        jt.py = p_y;
+        jt.dpx = dp_x;
+        jt.dpy = dp_y;
+        if (in.dynamics) {
+          w += jt.qd;
+          alpha += jt.qdd;
+          const double w2 = w * w;
+          const double kx = w2 * r_y - alpha * r_x, ky = -alpha * r_y - w2 * r_x;
+          const double wx = 2.0 * w * r_x, wy = 2.0 * w * r_y;
+          for (int i = 0; i < L; ++i) {
+            dw.v[i] += jt.dqd.v[i];
+            dal.v[i] += jt.dqdd.v[i];
+            da_x.v[i] += -r_y * dal.v[i] - wx * dw.v[i] + kx * dph.v[i];
+            da_y.v[i] += r_x * dal.v[i] - wy * dw.v[i] + ky * dph.v[i];
+          }
+          a_x += -alpha * r_y - w2 * r_x;
+          a_y += alpha * r_x - w2 * r_y;
+          jt.rx = r_x;
+          jt.ry = r_y;
+          jt.ax = a_x;
+          jt.ay = a_y;
+          jt.dax = da_x;
+          jt.day = da_y;
+          jt.dphi = dph;
+        }
+      }
+      const Joint& tip = J[n - 1];
+      // The objective: joint travel and the tip's path (smoothed).
+      if (!first) {
+        for (int l = 0; l < n; ++l) {
+          const Joint& jt = J[l];
+          const double dd = jt.q - jt.q_prev;
+          const double a = weights[1] * dd / std::sqrt(dd * dd + e2);
+          for (int i = 0; i < L; ++i) g.v[i] += a * (jt.dq.v[i] - jt.dq_prev.v[i]);
+        }
+        const double dx = tip.px - tip_prev_x, dy = tip.py - tip_prev_y;
+        const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
+        const double bx = b * dx, by = b * dy;
+        for (int i = 0; i < L; ++i)
+          g.v[i] += bx * (tip.dpx.v[i] - dtip_prev_x.v[i]) + by * (tip.dpy.v[i] - dtip_prev_y.v[i]);
+      }
+      if (in.dynamics) {
+        double* rows = jacobian + static_cast<std::ptrdiff_t>(sample) * per_sample * dim + in.c0;
+        // The backward pass: the torque rows.
+        double f_x = 0.0, f_y = 0.0, torque = 0.0;
+        Tangent df_x, df_y, dt;
+        zero(df_x);
+        zero(df_y);
+        zero(dt);
+        for (int l = n - 1; l >= 0; --l) {
+          const Joint& jt = J[l];
+          const double m = in.masses[l];
+          f_x += m * jt.ax;
+          f_y += m * jt.ay;
+          torque += jt.rx * f_y - jt.ry * f_x;
+          const double kphi = -jt.ry * f_y - jt.rx * f_x;
+          for (int i = 0; i < L; ++i) {
+            df_x.v[i] += m * jt.dax.v[i];
+            df_y.v[i] += m * jt.day.v[i];
+            dt.v[i] += kphi * jt.dphi.v[i] + jt.rx * df_y.v[i] - jt.ry * df_x.v[i];
+          }
+          const double r = torque / in.limits[l];
+          write_row(rows + static_cast<std::ptrdiff_t>(l) * dim, width, 2.0 * r / in.limits[l], dt);
+        }
+        // The clearance rows.
+        for (int o = 0; o < in.obstacle_count; ++o) {
+          const double ox = in.obstacles[3 * o], oy = in.obstacles[3 * o + 1];
+          const double R = in.obstacles[3 * o + 2];
+          const double kr = -2.0 / (R * R);
+          double b_x = 0.0, b_y = 0.0;
+          for (int l = 0; l < n; ++l) {
+            const Joint& jt = J[l];
+            const double ex = jt.px - b_x, ey = jt.py - b_y;
+            double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
+            if (u < 0.0) u = 0.0;
+            if (u > 1.0) u = 1.0;
+            const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
+            const double bu_x = (1.0 - u) * wx, bu_y = (1.0 - u) * wy;
+            const double pu_x = u * wx, pu_y = u * wy;
+            Tangent dd2;
+            if (l == 0) {
+              for (int i = 0; i < L; ++i) dd2.v[i] = pu_x * jt.dpx.v[i] + pu_y * jt.dpy.v[i];
+            } else {
+              const Joint& base = J[l - 1];
+              for (int i = 0; i < L; ++i)
+                dd2.v[i] = bu_x * base.dpx.v[i] + bu_y * base.dpy.v[i] + pu_x * jt.dpx.v[i] +
+                           pu_y * jt.dpy.v[i];
+            }
+            write_row(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
+            b_x = jt.px;
+            b_y = jt.py;
+          }
+        }
+      }
+      for (int l = 0; l < n; ++l) {
+        J[l].q_prev = J[l].q;
+        J[l].dq_prev = J[l].dq;
+      }
+      tip_prev_x = tip.px;
+      tip_prev_y = tip.py;
+      dtip_prev_x = tip.dpx;
+      dtip_prev_y = tip.dpy;
+      ++sample;
+    }
+  }
+  for (int i = 0; i < W; ++i) gradient[i] = g.v[i];
+}
+
+}  // namespace
+
+// Unrolled for 2, 3 and 4 joints (as the sampling loops are), else any.
+[[gnu::flatten]] inline void run(const Input& in, double* gradient, double* jacobian) {
+  switch (in.joints) {
+    case 2: kernel<2>(in, gradient, jacobian); break;
+    case 3: kernel<3>(in, gradient, jacobian); break;
+    case 4: kernel<4>(in, gradient, jacobian); break;
+    default: kernel<0>(in, gradient, jacobian); break;
+  }
+}
+
+}  // namespace armplan::tangents::ARMPLAN_TANGENTS_TU
