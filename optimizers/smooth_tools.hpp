@@ -12,7 +12,7 @@
 namespace armplan {
 
 // Evaluates the smooth form once per point: values() uses double arithmetic,
-// derivatives() the autodiff pass (which also yields the values). Keeps the
+// derivatives() the values and the exact derivatives in one call. Keeps the
 // incumbent of a penalty method: of the points it evaluated that satisfy the
 // constraints to `feasibility_tol`, the one with the lowest objective F (a
 // solver's own choice of answer, made from the values it asked for).

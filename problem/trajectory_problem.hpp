@@ -123,7 +123,8 @@ class TrajectoryProblem final : public Problem {
   // The smooth form with its derivatives by forward-mode autodiff (Ceres'
   // Jets) through smooth_value: the reference the analytic derivatives that
   // evaluate_smooth computes are tested against (tests/gradient_test.cpp).
-  // Uncounted; not what the solvers call (2x slower).
+  // Uncounted; not what the solvers call (slower: 2.0x the AVX-512 kernel's
+  // time on paper-obstacle, 1.3x the baseline kernel's; bench/README.md).
   void smooth_autodiff(const double* x, double* objective, double* gradient,
                        double* constraints, double* jacobian) const;
   // What evaluate_smooth computes with derivatives, by the derivative kernel

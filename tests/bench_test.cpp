@@ -436,7 +436,7 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
   const auto runs = read_runs(c.out + "/runs.jsonl");
   ASSERT_EQ(runs.size(), 12u);
   // The bench measured what a smooth-form call costs on each instance: a
-  // call with derivatives (Jet passes) costs more than one with values.
+  // call with derivatives costs more than one with values.
   const auto weights = nlohmann::json::parse(slurp(fs::path(c.out) / "cost_weights.json"));
   for (const std::string& s : c.scenarios) {
     EXPECT_GT(weights[s]["smooth_value"].get<double>(), 0) << s;

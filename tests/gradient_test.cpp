@@ -240,14 +240,15 @@ TEST(Gradient, MultiPassJacobianMatchesFiniteDifferences) {
 // The analytic derivatives (the chain rule written out) against forward-mode
 // autodiff through the value code (smooth_autodiff: Ceres' Jets), on shipped
 // scenarios and suite instances of every shape the suite has: 2 to 5 joints,
-// 0 to 3 via points, 0 to 3 obstacles, payloads; 2 passes of 9 directions
-// where there are more than 9 genes. Values: bit for bit those of the
-// value-only call; the derivative kernels of every instruction set the CPU
-// has: bit for bit the baseline kernel's. Derivatives: to rounding, 1e-9 of the row's largest
-// entry (the two round differently where the trajectory's coefficients
-// cancel: up to 5e-11 seen on via/m3-obstacle/3's torque rows and on a final
-// sample's clearance row, whose true derivative in t_2 is 0: 3e-13 here,
-// -1.2e-11 by the Jets); a wrong or missing term would be off by far more.
+// 0 (paper-obstacle without its via point) to 3 via points, 0 to 3
+// obstacles, payloads; 2 passes of 9 directions where there are more than 9
+// genes. Values: bit for bit those of the value-only call. Derivatives: to
+// rounding, 1e-9 of the row's largest entry (the two round differently where
+// the trajectory's coefficients cancel: up to 5e-11 seen on
+// via/m3-obstacle/3's torque rows and on a final sample's clearance row,
+// whose true derivative in t_2 is 0: 3e-13 here, -1.2e-11 by the Jets); a
+// wrong or missing term would be off by far more. The derivative kernels of
+// every instruction set the CPU has: bit for bit the baseline kernel's.
 TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
   std::vector<Scenario> scenarios = {*builtin_scenario("paper-free"),
                                      *builtin_scenario("paper-obstacle"),
@@ -257,6 +258,11 @@ TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
                          "arms/n5/4", "via/m2-free/2", "via/m3-obstacle/3",
                          "payload/x3/5"})
     scenarios.push_back(suite_instance(id));
+  // No via point: one quintic.
+  Scenario single = *builtin_scenario("paper-obstacle");
+  single.via_points = 0;
+  validate(single, "test");
+  scenarios.push_back(single);
   for (const Scenario& sc : scenarios) {
     const TrajectoryProblem p(sc);
     const int n = p.dimension(), m = p.num_constraints();

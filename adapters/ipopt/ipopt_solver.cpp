@@ -506,7 +506,7 @@ class IpoptSolver final : public Optimizer {
 void register_ipopt(Registry& registry) {
   registry.add("ipopt",
                "Ipopt 3.11 on the smooth constrained form from the previous stage's best "
-               "(L-BFGS Hessian, autodiff Jacobian); never worse than its start",
+               "(L-BFGS Hessian, exact Jacobian); never worse than its start",
                {"ipopt"}, [](const std::string&) { return std::make_unique<IpoptSolver>(); });
 }
 

@@ -6,7 +6,7 @@ namespace armplan {
 
 // "ipopt": constrained refinement of a start point (the previous stage's
 // best, else the centre of the bounds) on the smooth constrained form, exact
-// constraint Jacobian by autodiff, limited-memory (L-BFGS) Hessian. The
+// constraint Jacobian (analytic), limited-memory (L-BFGS) Hessian. The
 // result is re-evaluated with the paper fitness; when Ipopt fails or does not
 // improve the start's paper fitness, the start is returned and the status and
 // message say so.
