@@ -6,8 +6,9 @@
 // inline function two files compiled with different flags both emit is one
 // symbol to the linker, which keeps one copy for every caller (an AVX-512
 // copy could run on a CPU without it; tests/simd_symbols.sh). So everything
-// here is in that namespace or a plain C call (sqrt), and the types
-// the standard library's templates are instantiated with are its own.
+// here is in that namespace or a plain C call (sqrt), and the types the
+// templates it uses (the standard library's, Trajectory::joint_polynomial)
+// are instantiated with are its own.
 //
 // The chain rule of TrajectoryProblem::smooth_value, per sample:
 // - polynomials: q = sum c_k t^k with t = frac * duration, so
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "problem/smooth_tangents.hpp"
+#include "problem/trajectory.hpp"
 
 namespace armplan::tangents::ARMPLAN_TANGENTS_TU {
 namespace {
@@ -75,6 +77,14 @@ inline void horner(const Tangent* c, int count, double t, Tangent& out) {
     for (int i = 0; i < L; ++i) v.v[i] = v.v[i] * t + c[k].v[i];
   out = v;
 }
+// A joint's coefficients (or derivative products) in the caller's arrays, as
+// Trajectory::joint_polynomial reads them: a type of this file's own, so that
+// the template's instance is this file's too.
+struct Coefficients {
+  const double* p;
+  double operator[](int k) const { return p[k]; }
+};
+
 inline void write_row(double* row, int width, double a, const Tangent& x) {
   if (width == W) {
     for (int i = 0; i < W; ++i) row[i] = a * x.v[i];
@@ -126,10 +136,13 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
         Joint& jt = J[j];
         const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6;
         const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + j) * 5;
-        // Values (Trajectory::joint_polynomial's expressions; c5 = 0 on a quartic).
-        jt.q = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))));
-        jt.qd = c[1] + t * (e[0] + t * (e[1] + t * (e[2] + t * 5.0 * c[5])));
-        jt.qdd = e[0] + t * (e[3] + t * (e[4] + t * 20.0 * c[5]));
+        // The values as the value code computes them.
+        if (quintic)
+          Trajectory<double>::joint_polynomial<true>(Coefficients{c}, Coefficients{e}, t, &jt.q,
+                                                     &jt.qd, &jt.qdd);
+        else
+          Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &jt.q,
+                                                      &jt.qd, &jt.qdd);
         horner(jt.c, terms, t, jt.dq);
         add_scaled(jt.dq, jt.qd * frac, ddur);
         if (in.dynamics) {
