@@ -50,6 +50,7 @@ class MultiStart final : public Optimizer {
     return local_.default_budget(p) * static_cast<long>(starts_.size());
   }
   bool is_local() const override { return true; }
+  bool exchanges() const override { return false; }  // each start's run does
   ThreadSafety thread_safety() const override { return local_.thread_safety(); }
   bool portable() const override { return local_.portable(); }
 
@@ -98,6 +99,7 @@ class Chain final : public Optimizer {
   bool is_local() const override {
     return std::all_of(solvers_.begin(), solvers_.end(), [](const auto& s) { return s->is_local(); });
   }
+  bool exchanges() const override { return false; }  // each stage's run does
   bool portable() const override {
     for (const auto& st : solvers_)
       if (!st->portable()) return false;

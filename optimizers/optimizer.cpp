@@ -66,6 +66,8 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
     log.start(own_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID);
     const double w0 = wall_seconds(), c0 = cpu();
     out = run(problem, ctx);
+    if (exchanges() && (problem.counts() - before).constraints > 0)
+      exchange_rounds(problem, ctx, out);
     wall = wall_seconds() - w0;
     cpu_time = cpu() - c0;
   }
@@ -100,6 +102,51 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   // ends on an infeasible point is `infeasible`.
   if (!std::isfinite(r.f) && r.status != Status::failed) r.status = Status::infeasible;
   return r;
+}
+
+void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
+                                Outcome& out) const {
+  std::vector<double> x = out.end.empty() ? out.x : out.end;
+  if (x.empty() || problem.acceptable(x.data())) return;
+  // The best answer so far (verified first, then paper fitness: counted calls).
+  std::vector<double> best = out.x;
+  double best_f = problem.fitness(best.data());
+  std::unique_ptr<Problem> view;
+  const Problem* current = &problem;
+  int round = 0, points = 0;
+  bool passed = false;
+  std::string last;
+  while (ctx.used() < ctx.budget) {
+    std::unique_ptr<Problem> next = current->exchange(x.data());
+    if (!next) break;
+    view = std::move(next);
+    current = view.get();
+    ++round;
+    points = current->num_constraints() - problem.num_constraints();
+    RunContext c = ctx;
+    c.x0 = x;
+    Outcome o = run(*current, c);
+    if (o.x.empty()) break;
+    x = o.end.empty() ? o.x : o.end;
+    last = o.message;
+    const double f = problem.fitness(o.x.data());
+    if (pick_best(problem, {{&best, best_f}, {&o.x, f}}) == 1) {
+      best = o.x;
+      best_f = f;
+      out.status = o.status;
+    }
+    if (problem.acceptable(x.data())) {
+      passed = true;
+      break;
+    }
+  }
+  if (round == 0) return;
+  out.x = best;
+  out.message += "; exchange method: " + std::to_string(round) + " round" +
+                 (round > 1 ? "s" : "") + ", " + std::to_string(points) +
+                 " constraint rows added at the dense grid's worst points, " +
+                 (passed ? "passes the dense check" : "still fails the dense check") +
+                 " (last round: " + last + ")";
 }
 
 size_t pick_best(const Problem& problem, const std::vector<Candidate>& candidates) {

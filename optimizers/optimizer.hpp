@@ -8,7 +8,11 @@
 // what a solver must not do itself: checks the start point (size, bounds:
 // an error naming the gene), resolves the budget, attaches an evaluation log
 // to the problem (problem/evaluation_log.hpp), times the run, calls the
-// solver's run(), and fills the result from the log: counts by kind,
+// solver's run() (for a local solver of the smooth form's constraints whose
+// answer fails the problem's dense check, again on the problem's exchange()
+// views, from the answer, within the same budget: the exchange method for
+// semi-infinite constraints, Problem::exchange), and fills the result from
+// the log: counts by kind,
 // history at the exact call of each improvement, f (the paper fitness of x,
 // scored uncounted), `infeasible` when f is not finite. Solvers implement
 // run() and declare their parameters and their thread safety.
@@ -79,6 +83,10 @@ struct Result {
 // What a solver's run() hands back; minimize() makes the Result of it.
 struct Outcome {
   std::vector<double> x;
+  // Where the method itself ended when x is another point (a solver that
+  // keeps its verified start over an end point that fails verification):
+  // the exchange method goes on from here. Empty: x.
+  std::vector<double> end;
   Status status = Status::failed;
   std::string message;
   std::vector<std::vector<double>> candidates;
@@ -105,6 +113,10 @@ class Optimizer {
   virtual long default_budget(const Problem& problem) const = 0;
   // Local refiners start from x0; a chain gives them a smaller budget share.
   virtual bool is_local() const { return false; }
+  // Whether minimize() runs the exchange method after this solver's run
+  // (below): local solvers, but not the wrappers that run one (a chain, a
+  // multi-start), whose local runs do it themselves.
+  virtual bool exchanges() const { return is_local(); }
   virtual ThreadSafety thread_safety() const { return ThreadSafety::basic; }
   // Whether a fresh armplan process can make this solver from its name: a
   // bench may then run it in a worker process (bench/runner.cpp). False for
@@ -133,6 +145,11 @@ class Optimizer {
   virtual void check(const Params& params) const {}
 
  private:
+  // The exchange method after run() (see minimize()): while `out.x` fails the
+  // problem's dense check and the budget lasts, run() again on
+  // problem.exchange(x) from x; `out` gets the best answer of all rounds
+  // (verified first, then paper fitness) and a message saying what was done.
+  void exchange_rounds(const Problem& problem, const RunContext& ctx, Outcome& out) const;
   std::optional<Params> params_;
 };
 

@@ -33,12 +33,15 @@ Score sanitized(Score s) {
 // Reserving and putting go through the log's private interface.
 class LogAccess {
  public:
-  static Reservation reserve(EvaluationLog* log, long n) {
+  // Every log observing `log`'s problem (log and its parents) and, for a
+  // view, every log observing its owner (`owner_log` and its parents).
+  static Reservation reserve(EvaluationLog* log, EvaluationLog* owner_log, long n) {
     Reservation r;
-    for (EvaluationLog* l = log; l; l = l->parent_) {
-      if (r.depth == kMaxDepth) throw std::logic_error("evaluation logs nested too deep");
-      r.logs[r.depth++] = {l, l->reserve(n)};
-    }
+    for (EvaluationLog* first : {log, owner_log})
+      for (EvaluationLog* l = first; l; l = l->parent_) {
+        if (r.depth == kMaxDepth) throw std::logic_error("evaluation logs nested too deep");
+        r.logs[r.depth++] = {l, l->reserve(n)};
+      }
     return r;
   }
   // The call's time is read once for every log that observes it.
@@ -55,6 +58,17 @@ class LogAccess {
   }
 };
 
+void Problem::count(long fitness, long objective, long gradient, long constraints,
+                    long jacobian) const {
+  for (const Problem* p = this; p; p = p == this ? charge_ : nullptr) {
+    if (fitness) p->counts_.fitness.fetch_add(fitness, std::memory_order_relaxed);
+    if (objective) p->counts_.objective.fetch_add(objective, std::memory_order_relaxed);
+    if (gradient) p->counts_.gradient.fetch_add(gradient, std::memory_order_relaxed);
+    if (constraints) p->counts_.constraints.fetch_add(constraints, std::memory_order_relaxed);
+    if (jacobian) p->counts_.jacobian.fetch_add(jacobian, std::memory_order_relaxed);
+  }
+}
+
 std::string Problem::gene_name(int i) const { return "x[" + std::to_string(i) + "]"; }
 
 Score Problem::evaluate_score(const double* x) const {
@@ -68,20 +82,23 @@ double Problem::evaluate_penalized(const double* x, Score* score) const {
 }
 
 double Problem::fitness(const double* x) const {
-  counts_.fitness.fetch_add(1, std::memory_order_relaxed);
+  count(1, 0, 0, 0, 0);
   EvaluationLog* log = log_.load();
-  if (!log) return evaluate_score(x).fitness;
-  const Reservation r = LogAccess::reserve(log, 1);
+  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
+  if (!log && !owner_log) return evaluate_score(x).fitness;
+  const Reservation r = LogAccess::reserve(log, owner_log, 1);
   const Score s = sanitized(evaluate_score(x));
   LogAccess::put(r, 0, CallKind::fitness, s, nullptr);
   return s.fitness;
 }
 
 double Problem::penalized_fitness(const double* x, double* fitness) const {
-  counts_.fitness.fetch_add(1, std::memory_order_relaxed);
+  count(1, 0, 0, 0, 0);
   EvaluationLog* log = log_.load();
+  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
+  if (owner_log && !log) log = owner_log, owner_log = nullptr;
   Reservation r;
-  if (log) r = LogAccess::reserve(log, 1);
+  if (log) r = LogAccess::reserve(log, owner_log, 1);
   Score s;
   const double p = evaluate_penalized(x, &s);
   if (log) LogAccess::put(r, 0, CallKind::penalized, sanitized(s), nullptr);
@@ -98,10 +115,12 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
   const long count = static_cast<long>(xs.size());
   std::vector<double> f(xs.size());
   if (count == 0) return f;
-  counts_.fitness.fetch_add(count, std::memory_order_relaxed);
+  this->count(count, 0, 0, 0, 0);
   EvaluationLog* log = log_.load();
+  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
+  if (owner_log && !log) log = owner_log, owner_log = nullptr;
   Reservation r;
-  if (log) r = LogAccess::reserve(log, count);
+  if (log) r = LogAccess::reserve(log, owner_log, count);
   auto one = [&](long i) {
     const Score s = sanitized(evaluate_score(xs[i].data()));
     if (log) LogAccess::put(r, i, CallKind::fitness, s, nullptr);
@@ -133,13 +152,12 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
 
 void Problem::smooth(const double* x, double* objective, double* gradient, double* constraints,
                      double* jacobian) const {
-  counts_.objective.fetch_add(1, std::memory_order_relaxed);
-  if (gradient) counts_.gradient.fetch_add(1, std::memory_order_relaxed);
-  if (constraints) counts_.constraints.fetch_add(1, std::memory_order_relaxed);
-  if (jacobian) counts_.jacobian.fetch_add(1, std::memory_order_relaxed);
+  count(0, 1, gradient ? 1 : 0, constraints ? 1 : 0, jacobian ? 1 : 0);
   EvaluationLog* log = log_.load();
+  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
+  if (owner_log && !log) log = owner_log, owner_log = nullptr;
   if (log) {
-    const Reservation r = LogAccess::reserve(log, 1);
+    const Reservation r = LogAccess::reserve(log, owner_log, 1);
     const CallKind kind =
         gradient || jacobian ? CallKind::smooth_derivatives : CallKind::smooth_value;
     LogAccess::put(r, 0, kind, Score{}, LogAccess::point(x, dimension()));

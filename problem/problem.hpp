@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -99,6 +100,19 @@ class Problem {
   // choose between finished candidates. Default: every point passes.
   virtual bool acceptable(const double* x) const { return true; }
 
+  // The exchange method for semi-infinite constraints. A smooth form whose
+  // constraints sample a condition meant to hold everywhere (the trajectory
+  // problem: torque and clearance at every instant, sampled at the criteria
+  // samples) can be satisfied at its samples and violated between them.
+  // exchange(x) returns this problem with constraint rows added where x is
+  // worst between the samples (and the rows this problem had added before),
+  // or null when there is nothing to add (x is acceptable, the problem has
+  // no such constraints, or its rounds are used up). The returned problem is
+  // a view: every evaluation of it is counted and logged as one of the
+  // problem the first view was made from too, so a run's budget and log see
+  // it. Uncounted (a dense scan, like acceptable()). Default: null.
+  virtual std::unique_ptr<Problem> exchange(const double* x) const { return nullptr; }
+
   EvalCounts counts() const {
     return {counts_.fitness.load(), counts_.objective.load(), counts_.gradient.load(),
             counts_.constraints.load(), counts_.jacobian.load()};
@@ -116,6 +130,11 @@ class Problem {
   virtual void evaluate_scores(const double* const* xs, int count, Score* out) const;
   virtual void evaluate_smooth(const double* x, double* objective, double* gradient,
                                double* constraints, double* jacobian) const = 0;
+  // Makes this problem a view of `owner` (exchange()): its evaluations are
+  // counted and logged as `owner`'s too. Set before any evaluation.
+  void charge_to(const Problem& owner) { charge_ = &owner; }
+  // The problem evaluations are charged to: the owner of a view, else this.
+  const Problem& owner() const { return charge_ ? *charge_ : *this; }
 
  private:
   friend class EvaluationLog;
@@ -125,6 +144,9 @@ class Problem {
     std::atomic<long> fitness{0}, objective{0}, gradient{0}, constraints{0}, jacobian{0};
   };
   mutable Atomic counts_;
+  const Problem* charge_ = nullptr;  // a view's owner (charge_to)
+  // Adds to the counters of this problem and of its owner.
+  void count(long fitness, long objective, long gradient, long constraints, long jacobian) const;
   // The innermost log observing this problem (nested logs chain to their
   // parent); null when no run is observed.
   mutable std::atomic<EvaluationLog*> log_{nullptr};

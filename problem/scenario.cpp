@@ -166,6 +166,10 @@ void validate(Scenario& s, const std::string& where) {
     fail(where, "smooth.torque_margin", "must be in [0, 1), got " + num(s.torque_margin));
   if (!(s.smoothing > 0 && s.smoothing <= 1))
     fail(where, "smooth.smoothing", "must be in (0, 1], got " + num(s.smoothing));
+  if (s.exchange_rounds < 0 || s.exchange_rounds > kMaxExchangeRounds)
+    fail(where, "smooth.exchange_rounds",
+         "must be in 0.." + std::to_string(kMaxExchangeRounds) + ", got " +
+             std::to_string(s.exchange_rounds));
   if (s.obstacles.size() > static_cast<size_t>(kMaxObstacles))
     fail(where, "obstacles",
          "at most " + std::to_string(kMaxObstacles) + ", got " + std::to_string(s.obstacles.size()));

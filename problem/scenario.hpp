@@ -52,9 +52,14 @@ struct Scenario {
   double clearance_tolerance = 0;  // feasible: min clearance >= this [m]
 
   // Smooth constrained form (for gradient solvers).
-  double clearance_margin = 0.005;  // clearance >= radius + margin [m]
+  double clearance_margin = 0.0;   // clearance >= radius + margin [m] (the exchange method
+                                   // makes the dense check hold without one)
   double torque_margin = 0.0;      // |tau| <= (1 - margin) tau_max
   double smoothing = 1e-4;         // |d| ~ sqrt(d^2 + s^2) - s
+  // The exchange method (TrajectoryProblem::exchange): after a local
+  // solver's polish fails the dense check, up to this many rounds of adding
+  // the dense grid's worst points as constraints and polishing again (0: off).
+  int exchange_rounds = 10;
 
   // Derived by validate(): the start configuration in joint space, and
   // whether validate() passed (a TrajectoryProblem is made only of a
@@ -71,6 +76,7 @@ inline constexpr int kMaxViaPoints = 20;
 inline constexpr int kMaxObstacles = 1000;
 inline constexpr int kMaxSamples = 100'000;         // samples_per_segment
 inline constexpr int kMaxVerifySamples = 1'000'000;  // verification.samples_per_segment
+inline constexpr int kMaxExchangeRounds = 100;       // smooth.exchange_rounds
 inline constexpr double kMaxLength = 1000;           // m, each link
 inline constexpr double kMaxMass = 1e6;              // kg, each link
 inline constexpr double kMaxTorque = 1e9;            // N m, each torque limit

@@ -245,7 +245,105 @@ ConstraintLayout TrajectoryProblem::constraint_layout() const {
   return c;
 }
 
-int TrajectoryProblem::num_constraints() const { return constraint_layout().size(); }
+int TrajectoryProblem::num_constraints() const {
+  const ConstraintLayout rows = constraint_layout();
+  return rows.size() + static_cast<int>(points_.size()) * rows.per_sample();
+}
+
+TrajectoryProblem::TrajectoryProblem(const TrajectoryProblem& base,
+                                     std::vector<ConstraintPoint> points)
+    : scenario_(base.scenario_),
+      layout_(base.layout_),
+      lower_(base.lower_),
+      upper_(base.upper_),
+      points_(std::move(points)),
+      round_(base.round_ + 1) {
+  charge_to(base.owner());
+}
+
+template <typename T>
+void TrajectoryProblem::point_rows(const Trajectory<T>& traj, T* out) const {
+  const Scenario& s = scenario_;
+  const int n = layout_.joints;
+  std::vector<T> q(n), qd(n), qdd(n), tau(n);
+  std::vector<Vec2<T>> p(n);
+  for (const ConstraintPoint& pt : points_) {
+    const T t = traj.duration(pt.segment) * pt.u;
+    traj.evaluate(pt.segment, t, q.data(), qd.data(), qdd.data());
+    kinematics_dynamics<T>(s.robot, q.data(), qd.data(), qdd.data(), p.data(), tau.data());
+    for (int i = 0; i < n; ++i) {
+      const T r = tau[i] / ((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
+      *out++ = r * r - 1.0;
+    }
+    for_each_link_obstacle(s.obstacles, p, n, [&](const Circle& ob, int, int, const T& d2) {
+      const double R = ob.radius + s.clearance_margin;
+      *out++ = 1.0 - d2 / (R * R);
+    });
+  }
+}
+
+std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x) const {
+  const Scenario& s = scenario_;
+  const int n = layout_.joints;
+  const Decoded<double> d = decode(s, layout_, x);
+  if (!(std::abs(d.elbow_cosine) <= 1.0)) return {};
+  for (double t : d.durations)
+    if (!(t > 0) || !std::isfinite(t)) return {};
+  const Trajectory<double> traj = make_trajectory(layout_, d);
+  const int N = s.verify_samples_per_segment, S = s.samples_per_segment;
+  const int per_sample = constraint_layout().per_sample();
+  // Each row's value on the grid of one segment, g >= 0 failing the dense
+  // check: |tau| / tau_max - (1 + tol) and clearance_tolerance - clearance.
+  std::vector<std::vector<double>> g(per_sample, std::vector<double>(N));
+  std::vector<ConstraintPoint> found;
+  auto collect = [&](int segment, int first) {
+    std::vector<std::pair<int, int>> hits;  // (grid index, row)
+    for (int r = 0; r < per_sample; ++r) {
+      const std::vector<double>& v = g[r];
+      for (int k = first; k < N; ++k) {
+        if (!(v[k] > 0)) continue;
+        const bool left = k == first || v[k] >= v[k - 1];
+        const bool right = k + 1 == N || v[k] > v[k + 1];
+        if (!left || !right) continue;
+        // A criteria sample is a row of the smooth form already.
+        if ((static_cast<long>(k) * (S - 1)) % (N - 1) == 0) continue;
+        hits.push_back({k, r});
+      }
+    }
+    std::sort(hits.begin(), hits.end());
+    for (const auto& [k, r] : hits) {
+      const ConstraintPoint pt{segment, static_cast<double>(k) / (N - 1)};
+      if (std::find(points_.begin(), points_.end(), pt) == points_.end() &&
+          std::find(found.begin(), found.end(), pt) == found.end())
+        found.push_back(pt);
+    }
+  };
+  int segment = 0, k = 0;
+  for_each_state<0>(s.robot, traj, N, true, [&](const auto& st) {
+    if (st.segment != segment) {
+      collect(segment, segment == 0 ? 0 : 1);
+      segment = st.segment;
+      k = 1;  // a via point is the previous segment's last sample
+    }
+    for (int i = 0; i < n; ++i)
+      g[i][k] = std::abs(st.tau[i]) / s.robot.torque_limits[i] - (1.0 + s.torque_tolerance);
+    for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int l, double d2) {
+      g[n + o * n + l][k] = s.clearance_tolerance - (std::sqrt(d2) - ob.radius);
+    });
+    ++k;
+  });
+  collect(segment, segment == 0 ? 0 : 1);
+  return found;
+}
+
+std::unique_ptr<Problem> TrajectoryProblem::exchange(const double* x) const {
+  if (round_ >= scenario_.exchange_rounds) return nullptr;
+  std::vector<ConstraintPoint> found = exchange_points(x);
+  if (found.empty()) return nullptr;
+  std::vector<ConstraintPoint> points = points_;
+  points.insert(points.end(), found.begin(), found.end());
+  return std::unique_ptr<Problem>(new TrajectoryProblem(*this, std::move(points)));
+}
 
 const char* to_string(ConstraintLayout::Block b) {
   switch (b) {
@@ -490,7 +588,10 @@ template <typename T>
     ++sample;
   });
   });
-  if (constraints) constraints[rows.reach()] = d.elbow_cosine * d.elbow_cosine - 1.0;
+  if (constraints) {
+    constraints[rows.reach()] = d.elbow_cosine * d.elbow_cosine - 1.0;
+    if (!points_.empty()) point_rows<T>(traj, constraints + rows.size());
+  }
   *objective = s.weights[1] * travel + s.weights[2] * length +
                s.weights[3] * traj.total_duration();
 }
@@ -579,6 +680,14 @@ void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
       const Jet& ec = dj.elbow_cosine;
       for (int i = 0; i < in.width; ++i)
         jacobian[static_cast<std::ptrdiff_t>(rows.reach()) * dim + c0 + i] = 2.0 * ec.a * ec.v[i];
+      // The added points' rows (a few): by the Jets themselves.
+      if (!points_.empty()) {
+        std::vector<Jet> pj(static_cast<size_t>(num_constraints() - rows.size()));
+        point_rows<Jet>(tj, pj.data());
+        for (size_t r = 0; r < pj.size(); ++r)
+          for (int i = 0; i < in.width; ++i)
+            jacobian[(static_cast<std::ptrdiff_t>(rows.size()) + r) * dim + c0 + i] = pj[r].v[i];
+      }
     }
   }
 }

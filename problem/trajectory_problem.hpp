@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -87,6 +88,16 @@ struct ConstraintLayout {
 };
 const char* to_string(ConstraintLayout::Block b);
 
+// A point in time by its segment and its fraction u in [0, 1] of the
+// segment's duration: the same instant of the trajectory for any durations.
+// The exchange method adds the smooth form's torque and clearance rows at
+// such points (TrajectoryProblem::exchange).
+struct ConstraintPoint {
+  int segment = 0;
+  double u = 0;
+  bool operator==(const ConstraintPoint&) const = default;
+};
+
 // The largest constraint value of the smooth form at a point and its row.
 struct WorstConstraint {
   int row = -1;
@@ -102,9 +113,29 @@ class TrajectoryProblem final : public Problem {
   int dimension() const override { return layout_.dimension(); }
   const std::vector<double>& lower() const override { return lower_; }
   const std::vector<double>& upper() const override { return upper_; }
-  // Torque: n per sample; clearance: links x obstacles per sample; reach: 1.
+  // Torque: n per sample; clearance: links x obstacles per sample; reach: 1;
+  // then, in a view made by exchange(), the same torque and clearance rows
+  // for each added point (added_points(), in order).
   int num_constraints() const override;
+  // The rows of the criteria samples and the reach row (a view's added rows
+  // follow them: constraint_layout().size() is the first).
   ConstraintLayout constraint_layout() const;
+  const std::vector<ConstraintPoint>& added_points() const { return points_; }
+
+  // The exchange method (Problem::exchange): the points of the dense
+  // verification grid where x is worst, and a view of this problem with the
+  // smooth form's torque and clearance rows added at them (and at the points
+  // this problem had). exchange_points(x): for every torque row (joint) and
+  // clearance row (obstacle and link), on every segment, each local maximum
+  // along the grid of |tau_i| / tau_i,max or of -clearance that fails the
+  // dense check (|tau_i| / tau_i,max > 1 + torque_tolerance, clearance <
+  // clearance_tolerance), unless it is a criteria sample (constrained
+  // already) or already added; in grid order, duplicates merged. exchange()
+  // returns null when there is none or after smooth.exchange_rounds views.
+  std::vector<ConstraintPoint> exchange_points(const double* x) const;
+  std::unique_ptr<Problem> exchange(const double* x) const override;
+  // How many exchange() steps made this problem (0: not a view).
+  int exchange_round() const { return round_; }
 
   const Scenario& scenario() const { return scenario_; }
   const Layout& layout() const { return layout_; }
@@ -158,9 +189,18 @@ class TrajectoryProblem final : public Problem {
   void smooth_tangents(simd::Arch arch, const double* x, const std::vector<double>& positions,
                        double* gradient, double* jacobian) const;
 
+  // A view of `base` with constraint rows at `points` (exchange()).
+  TrajectoryProblem(const TrajectoryProblem& base, std::vector<ConstraintPoint> points);
+  // The added points' rows (in the order of num_constraints()) at their
+  // instants of `traj`: torque, then clearance rows, as for a sample.
+  template <typename T>
+  void point_rows(const Trajectory<T>& traj, T* out) const;
+
   Scenario scenario_;
   Layout layout_;
   std::vector<double> lower_, upper_;
+  std::vector<ConstraintPoint> points_;
+  int round_ = 0;
 };
 
 }  // namespace armplan

@@ -29,6 +29,7 @@ verification:
   torque_tolerance: 1.0e-3        # feasible: peak |tau|/tau_max <= 1 + 1e-3
   clearance_tolerance: 0.0        # feasible: min clearance >= 0 m
 smooth:                           # the constrained form for gradient solvers
-  clearance_margin: 0.005         # m, clearance >= radius + margin
+  clearance_margin: 0.0           # m, clearance >= radius + margin
   torque_margin: 0.0              # |tau| <= (1 - margin) tau_max
   smoothing: 1.0e-4               # |d| ~ sqrt(d^2 + s^2) - s
+  exchange_rounds: 10             # dense-check failures added as constraints, re-polished

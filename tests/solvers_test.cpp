@@ -287,6 +287,18 @@ static RunOptions polish_of_ga(const Problem& p, std::uint64_t seed) {
   return polish;
 }
 
+// paper-obstacle as these Hessians were measured on (bench/README.md): the
+// smooth form with its former 5 mm clearance margin and no exchange method,
+// so that one Ipopt solve is the whole run (the exchange rounds' own tests:
+// tests/exchange_test.cpp).
+static Scenario one_polish_obstacle() {
+  Scenario s = *builtin_scenario("paper-obstacle");
+  s.clearance_margin = 0.005;
+  s.exchange_rounds = 0;
+  validate(s, "test");
+  return s;
+}
+
 static long iterations_of(const Result& r) { return std::stol(r.message.substr(r.message.find("after ") + 6)); }
 
 static void check_ipopt_hessian(const std::string& hessian) {
@@ -310,7 +322,7 @@ static void check_ipopt_hessian(const std::string& hessian) {
   if (hessian == "bfgs") {
     EXPECT_LE(r.evaluations.jacobian, iterations_of(r) + 1) << r.message;
   }
-  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  const TrajectoryProblem p(one_polish_obstacle());
   const RunOptions polish = polish_of_ga(p, 1);
   const Result lbfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "lbfgs"}});
   const Result other = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", hessian}});
@@ -334,7 +346,7 @@ TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) { check_ipopt
 // (Ipopt is deterministic and the L-BFGS run ends before the budget), at the
 // cost of both runs.
 TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
-  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  const TrajectoryProblem p(one_polish_obstacle());
   const RunOptions polish = polish_of_ga(p, 1);
   const Result bfgs = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "bfgs"}});
   const Result autoh = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "auto"}});

@@ -480,6 +480,7 @@ class IpoptSolver final : public Optimizer {
     const Ipopt::ApplicationReturnStatus st = kept.status;
     Outcome out;
     out.x = pick == 0 ? start : kept.x;
+    if (pick == 0 && !tries.back().x.empty()) out.end = tries.back().x;
     const double f = pick == 0 ? f_start : kept.f;
     msg += std::string("Ipopt ") + status_name(tries.back().status) + " after " +
            std::to_string(tries.back().iterations) + " iterations";

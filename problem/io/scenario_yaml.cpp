@@ -273,11 +273,14 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
           rd.number(v["clearance_tolerance"], "verification.clearance_tolerance");
   }
   if (const YAML::Node sm = root["smooth"]) {
-    rd.only(sm, "smooth", {"clearance_margin", "torque_margin", "smoothing"});
+    rd.only(sm, "smooth", {"clearance_margin", "torque_margin", "smoothing", "exchange_rounds"});
     if (sm["clearance_margin"])
       s.clearance_margin = rd.number(sm["clearance_margin"], "smooth.clearance_margin");
     if (sm["torque_margin"]) s.torque_margin = rd.number(sm["torque_margin"], "smooth.torque_margin");
     if (sm["smoothing"]) s.smoothing = rd.number(sm["smoothing"], "smooth.smoothing");
+    if (sm["exchange_rounds"])
+      s.exchange_rounds = rd.integer(sm["exchange_rounds"], "smooth.exchange_rounds", 0,
+                                     limits::kMaxExchangeRounds);
   }
   validate(s, where);
   return s;
@@ -393,6 +396,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   out << YAML::Key << "clearance_margin" << YAML::Value << s.clearance_margin;
   out << YAML::Key << "torque_margin" << YAML::Value << s.torque_margin;
   out << YAML::Key << "smoothing" << YAML::Value << s.smoothing;
+  out << YAML::Key << "exchange_rounds" << YAML::Value << s.exchange_rounds;
   out << YAML::EndMap << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

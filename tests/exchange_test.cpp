@@ -1,0 +1,271 @@
+// The exchange method for the semi-infinite torque and clearance constraints
+// (Problem::exchange, TrajectoryProblem::exchange_points, the rounds in
+// Optimizer::minimize): on a constructed case whose sampled optimum fails the
+// dense check, the points added are the dense grid's worst ones (checked by a
+// brute-force scan written here: link positions by forward kinematics, the
+// distance to each link by projection), the added rows are the torque and
+// clearance at those instants, their derivatives match central differences,
+// every call of a view is charged to its owner, and the re-polished point
+// passes the dense check without a margin.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <tuple>
+
+#include "adapters/solvers.hpp"
+#include "optimizers/chain.hpp"
+#include "problem/evaluation_log.hpp"
+#include "problem/robot.hpp"
+#include "problem/trajectory_problem.hpp"
+
+using namespace armplan;
+
+namespace {
+
+// paper-obstacle with no clearance margin: its optimum on the 99 criteria
+// samples (the paper's) grazes the obstacle between them (by 0.2 mm: the
+// first test prints it). `verify` samples per segment for the dense check.
+constexpr int kSamples = 50;
+Scenario coarse(int verify, int rounds) {
+  Scenario s = *builtin_scenario("paper-obstacle");
+  s.samples_per_segment = kSamples;
+  s.verify_samples_per_segment = verify;
+  s.clearance_margin = 0;
+  s.exchange_rounds = rounds;
+  validate(s, "test");
+  return s;
+}
+
+// The optimum on the criteria samples: ga>ipopt on the scenario whose dense
+// check is the criteria samples themselves (so nothing is added).
+const std::vector<double>& sampled_optimum() {
+  static const std::vector<double> x = [] {
+    const TrajectoryProblem p(coarse(kSamples, 0));
+    RunOptions o;
+    o.seed = 1;
+    o.budget = 8000;
+    return run_spec(default_registry(), "ga>ipopt", p, o).x;
+  }();
+  return x;
+}
+
+double distance_to_segment(Vec2<double> a, Vec2<double> b, double cx, double cy) {
+  const double ex = b.x - a.x, ey = b.y - a.y;
+  const double u = std::clamp(((cx - a.x) * ex + (cy - a.y) * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+  return std::hypot(a.x + u * ex - cx, a.y + u * ey - cy);
+}
+
+// Brute force: each dense-grid sample's dense-check excess per row (torque
+// of each joint, then clearance of each obstacle and link), > 0 failing.
+struct Grid {
+  std::vector<int> segment, k;
+  std::vector<std::vector<double>> excess;  // [sample][row]
+};
+Grid scan(const TrajectoryProblem& p, const double* x) {
+  const Scenario& s = p.scenario();
+  const int n = p.layout().joints, N = s.verify_samples_per_segment;
+  Grid g;
+  const std::vector<Sample> dense = p.dense_samples(x);
+  for (size_t i = 0; i < dense.size(); ++i) {
+    const int seg = i < static_cast<size_t>(N) ? 0 : 1 + static_cast<int>((i - N) / (N - 1));
+    const int k = seg == 0 ? static_cast<int>(i) : 1 + static_cast<int>((i - N) % (N - 1));
+    g.segment.push_back(seg);
+    g.k.push_back(k);
+    std::vector<double> row;
+    for (int j = 0; j < n; ++j)
+      row.push_back(std::abs(dense[i].tau[j]) / s.robot.torque_limits[j] - (1 + s.torque_tolerance));
+    std::vector<Vec2<double>> pts(n);
+    forward_kinematics(s.robot, dense[i].q.data(), pts.data());
+    for (const Circle& c : s.obstacles) {
+      Vec2<double> a{0, 0};
+      for (int l = 0; l < n; ++l) {
+        row.push_back(s.clearance_tolerance - (distance_to_segment(a, pts[l], c.x, c.y) - c.radius));
+        a = pts[l];
+      }
+    }
+    g.excess.push_back(row);
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST(Exchange, AddedPointsAreTheDenseGridsWorst) {
+  const TrajectoryProblem p(coarse(2000, 10));
+  const std::vector<double>& x = sampled_optimum();
+  const Verification v = p.verify(x.data());
+  ASSERT_FALSE(v.feasible) << "the construction: the sampled optimum must fail the dense check "
+                           << v.peak_torque_ratio << " " << v.min_clearance;
+  const std::vector<ConstraintPoint> pts = p.exchange_points(x.data());
+  ASSERT_FALSE(pts.empty());
+  const Grid g = scan(p, x.data());
+  const int N = p.scenario().verify_samples_per_segment, S = p.scenario().samples_per_segment;
+  const int rows = static_cast<int>(g.excess[0].size());
+  std::set<std::pair<int, int>> added;
+  for (const ConstraintPoint& c : pts) {
+    const int k = static_cast<int>(std::lround(c.u * (N - 1)));
+    EXPECT_DOUBLE_EQ(c.u, static_cast<double>(k) / (N - 1));
+    added.insert({c.segment, k});
+  }
+  EXPECT_EQ(added.size(), pts.size()) << "no point twice";
+  auto is_sample = [&](int k) { return (static_cast<long>(k) * (S - 1)) % (N - 1) == 0; };
+  // Every added point fails the check in some row there, at a local maximum
+  // of that row along its segment's grid.
+  for (const auto& [seg, k] : added) {
+    bool ok = false;
+    for (size_t i = 0; i < g.k.size(); ++i) {
+      if (g.segment[i] != seg || g.k[i] != k) continue;
+      for (int r = 0; r < rows; ++r) {
+        const double e = g.excess[i][r];
+        const bool left = i == 0 || g.segment[i - 1] != seg || e >= g.excess[i - 1][r];
+        const bool right = i + 1 == g.k.size() || g.segment[i + 1] != seg || e > g.excess[i + 1][r];
+        ok = ok || (e > 0 && left && right);
+      }
+    }
+    EXPECT_TRUE(ok) << "segment " << seg << ", grid sample " << k;
+    EXPECT_FALSE(is_sample(k));
+  }
+  // The worst grid point of every row on every segment that fails the check
+  // (off the criteria samples) is among them.
+  int worst_rows = 0;
+  for (int seg = 0; seg < 2; ++seg)
+    for (int r = 0; r < rows; ++r) {
+      double worst = 0;
+      int at = -1;
+      for (size_t i = 0; i < g.k.size(); ++i)
+        if (g.segment[i] == seg && !is_sample(g.k[i]) && g.excess[i][r] > worst) {
+          worst = g.excess[i][r];
+          at = g.k[i];
+        }
+      if (at < 0) continue;
+      ++worst_rows;
+      EXPECT_TRUE(added.count({seg, at})) << "segment " << seg << ", row " << r << ": worst at grid sample "
+                                          << at << " (excess " << worst << ") not added";
+    }
+  EXPECT_GT(worst_rows, 0);
+  std::printf("sampled optimum: peak torque ratio %.4f, clearance %.4f m; %zu points added for %d "
+              "failing rows\n",
+              v.peak_torque_ratio, v.min_clearance, pts.size(), worst_rows);
+}
+
+TEST(Exchange, ViewRowsAreTheInstantsTorqueAndClearance) {
+  const TrajectoryProblem p(coarse(2000, 10));
+  const std::vector<double>& x = sampled_optimum();
+  const std::unique_ptr<Problem> view = p.exchange(x.data());
+  ASSERT_TRUE(view);
+  const auto* tv = dynamic_cast<const TrajectoryProblem*>(view.get());
+  ASSERT_TRUE(tv);
+  EXPECT_EQ(tv->exchange_round(), 1);
+  const std::vector<ConstraintPoint>& pts = tv->added_points();
+  EXPECT_EQ(pts, p.exchange_points(x.data()));
+  const int base = p.num_constraints(), n = p.layout().joints;
+  const int per = p.constraint_layout().per_sample();
+  ASSERT_EQ(view->num_constraints(), base + static_cast<int>(pts.size()) * per);
+  // Values: the base rows unchanged; the added rows from the brute-force
+  // scan at the same grid samples (no margin: torque ratio^2 - 1 and
+  // 1 - d^2 / r^2).
+  double f0, f1;
+  std::vector<double> c0(base), c1(view->num_constraints());
+  p.smooth(x.data(), &f0, nullptr, c0.data(), nullptr);
+  view->smooth(x.data(), &f1, nullptr, c1.data(), nullptr);
+  EXPECT_EQ(f0, f1);
+  for (int r = 0; r < base; ++r) EXPECT_EQ(c0[r], c1[r]);
+  const Grid g = scan(p, x.data());
+  const int N = p.scenario().verify_samples_per_segment;
+  const Scenario& s = p.scenario();
+  for (size_t j = 0; j < pts.size(); ++j) {
+    const int k = static_cast<int>(std::lround(pts[j].u * (N - 1)));
+    size_t i = 0;
+    while (!(g.segment[i] == pts[j].segment && g.k[i] == k)) ++i;
+    for (int r = 0; r < per; ++r) {
+      const double e = g.excess[i][r];
+      double expect;
+      if (r < n) {
+        const double ratio = e + 1 + s.torque_tolerance;
+        expect = ratio * ratio - 1;
+      } else {
+        const double radius = s.obstacles[(r - n) / n].radius;
+        const double d = s.clearance_tolerance - e + radius;
+        expect = 1 - d * d / (radius * radius);
+      }
+      EXPECT_NEAR(c1[base + j * per + r], expect, 1e-9) << "point " << j << ", row " << r;
+    }
+  }
+  // Derivatives of the added rows: five-point central differences.
+  const int dim = p.dimension(), m = view->num_constraints();
+  std::vector<double> grad(dim), J(static_cast<size_t>(m) * dim);
+  double f;
+  view->smooth(x.data(), &f, grad.data(), c1.data(), J.data());
+  for (int i = 0; i < dim; ++i) {
+    const double h = 1e-4 * std::max(1.0, std::abs(x[i]));
+    std::vector<std::vector<double>> c(4, std::vector<double>(m));
+    const double steps[4] = {-2, -1, 1, 2};
+    for (int q = 0; q < 4; ++q) {
+      std::vector<double> y = x;
+      y[i] += steps[q] * h;
+      double fy;
+      view->smooth(y.data(), &fy, nullptr, c[q].data(), nullptr);
+    }
+    for (int r = base; r < m; ++r) {
+      const double fd = (c[0][r] - 8 * c[1][r] + 8 * c[2][r] - c[3][r]) / (12 * h);
+      double scale = 1;
+      for (int jj = 0; jj < dim; ++jj) scale = std::max(scale, std::abs(J[static_cast<size_t>(r) * dim + jj]));
+      EXPECT_NEAR(J[static_cast<size_t>(r) * dim + i], fd, 1e-6 * scale) << "row " << r << ", gene " << i;
+    }
+  }
+}
+
+TEST(Exchange, EveryCallOfAViewIsChargedToItsOwner) {
+  const TrajectoryProblem p(coarse(2000, 10));
+  const std::vector<double>& x = sampled_optimum();
+  const std::unique_ptr<Problem> view = p.exchange(x.data());
+  ASSERT_TRUE(view);
+  const std::unique_ptr<Problem> second = view->exchange(x.data());  // nothing new at x
+  EXPECT_FALSE(second);
+  EvaluationLog log(100);
+  const EvalCounts before = p.counts();
+  {
+    LogScope scope(p, log);
+    double f;
+    std::vector<double> g(p.dimension()), c(view->num_constraints()),
+        J(static_cast<size_t>(view->num_constraints()) * p.dimension());
+    view->fitness(x.data());
+    view->penalized_fitness(x.data());
+    view->fitness_batch({x, x}, 1);
+    view->smooth(x.data(), &f, nullptr, c.data(), nullptr);
+    view->smooth(x.data(), &f, g.data(), c.data(), J.data());
+  }
+  const EvalCounts d = p.counts() - before;
+  EXPECT_EQ(d, (EvalCounts{4, 2, 1, 2, 1}));
+  EXPECT_EQ(log.size(), 6);
+}
+
+// The re-polish: Ipopt from the sampled optimum on the problem with the
+// dense check ends on a point that passes it, with no clearance margin,
+// close to the sampled optimum's fitness; without the exchange method (0
+// rounds) the same polish keeps its start.
+TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
+  const std::vector<double>& x = sampled_optimum();
+  const TrajectoryProblem p(coarse(2000, 10));
+  const double f_sampled = p.criteria(x.data()).fitness;
+  RunOptions o;
+  o.x0 = x;
+  o.budget = 3000;
+  const Result r = run_spec(default_registry(), "ipopt", p, o);
+  const Verification v = p.verify(r.x.data());
+  EXPECT_TRUE(v.feasible) << r.message;
+  EXPECT_GE(v.min_clearance, 0.0);
+  EXPECT_LE(v.peak_torque_ratio, 1 + p.scenario().torque_tolerance);
+  EXPECT_NE(r.message.find("exchange method"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.f, f_sampled, 0.03 * f_sampled) << r.message;
+  EXPECT_EQ(r.calls.total(), r.evaluations.fitness + r.evaluations.objective);
+  EXPECT_LE(r.calls.total(), o.budget + 50);
+  std::printf("sampled optimum %.4f (fails the dense check) -> %.4f verified: %s\n", f_sampled,
+              r.f, r.message.c_str());
+
+  const TrajectoryProblem off(coarse(2000, 0));
+  const Result r0 = run_spec(default_registry(), "ipopt", off, o);
+  EXPECT_EQ(r0.message.find("exchange method"), std::string::npos);
+}
