@@ -1,6 +1,7 @@
 #include "adapters/solvers.hpp"
 
 #include "ga/ga.hpp"
+#include "optimizers/hybrid.hpp"
 #if ARMPLAN_WITH_CERES
 #include "adapters/ceres/ceres_solver.hpp"
 #endif
@@ -36,6 +37,9 @@ Registry& registry() {
 #endif
 #if ARMPLAN_WITH_PAGMO
     register_pagmo(*reg);
+#endif
+#if ARMPLAN_WITH_NLOPT && ARMPLAN_WITH_IPOPT
+    register_hybrid(*reg);
 #endif
     return reg;
   }();

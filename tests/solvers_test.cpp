@@ -395,6 +395,38 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   }
 }
 
+// The hybrid (optimizers/hybrid.hpp) reaches the best known basin of
+// paper-free on seeds where ga>ipopt stops in the second one (+1.75%): the
+// oracle is the independent reference, 11.813 (a long
+// differential-evolution run of an independent model of the problem),
+// within 0.1%; verified; within its budget; the same point from the same
+// seed. And on paper-obstacle, with no clearance margin, the exchange
+// method's verified optimum: within 0.1% of the paper fitness of the best
+// basin on the 99 samples (17.068, which grazes the obstacle between them).
+TEST(Hybrid, ReachesTheBestKnownBasins) {
+  const std::map<std::string, double> best = {{"paper-free", 11.813}, {"paper-obstacle", 17.068}};
+  for (const auto& [scenario, reference] : best) {
+    const TrajectoryProblem p(*builtin_scenario(scenario));
+    for (std::uint64_t seed : {2, 3}) {
+      RunOptions o;
+      o.seed = seed;
+      const Result r = run_spec(default_registry(), "hybrid", p, o);
+      const Verification v = p.verify(r.x.data());
+      EXPECT_TRUE(v.feasible) << scenario << " seed " << seed << ": " << r.message;
+      EXPECT_LE(r.f, reference * 1.001) << scenario << " seed " << seed << ": " << r.message;
+      EXPECT_GE(r.f, reference * 0.999) << "better than the best known: check the oracle";
+      EXPECT_LE(r.calls.total(), 19000 + 50);
+      std::printf("%s seed %d: hybrid %.4f (peak %.5f, clearance %.5f), %ld calls: %s\n",
+                  scenario.c_str(), int(seed), r.f, v.peak_torque_ratio, v.min_clearance,
+                  r.calls.total(), r.message.c_str());
+      if (seed == 2) {
+        const Result again = run_spec(default_registry(), "hybrid", p, o);
+        EXPECT_EQ(again.x, r.x);
+      }
+    }
+  }
+}
+
 // A verified point beats an unverified one whatever their fitness; among
 // equals the lower fitness wins.
 TEST(PickBest, VerifiedFirstThenFitness) {

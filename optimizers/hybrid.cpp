@@ -1,0 +1,135 @@
+#include "optimizers/hybrid.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "problem/rng.hpp"
+
+namespace armplan {
+namespace {
+
+class Hybrid final : public Optimizer {
+ public:
+  explicit Hybrid(const Registry& registry) : registry_(registry) {}
+  std::string name() const override { return "hybrid"; }
+  long default_budget(const Problem&) const override { return 19000; }
+  ThreadSafety thread_safety() const override { return ThreadSafety::none; }  // Ipopt
+  std::vector<ParamSpec> parameters() const override {
+    return {
+        ParamSpec::real("global_share", 0.5, 0.01, 0.99, "share of the budget for the GA"),
+        ParamSpec::integer("starts", 16, 1, 1000,
+                           "GA archive candidates (distinct niches, best first) refined by SLSQP"),
+        ParamSpec::integer("local_budget", 400, 10, 1'000'000, "calls per SLSQP refinement (at most)"),
+        ParamSpec::real("perturbation", 0.1, 1e-6, 1,
+                        "basin-hopping step: each gene uniform within +- this share of its range"),
+        ParamSpec::real("polish_share", 0.1, 0, 0.9, "share of the budget kept for Ipopt's polish"),
+    };
+  }
+
+ protected:
+  Outcome run(const Problem& problem, const RunContext& ctx) const override {
+    const Params p = params();
+    const long budget = ctx.budget;
+    const long reserve = static_cast<long>(p.real("polish_share") * budget);
+    const long local_budget = p.integer("local_budget");
+    const int dim = problem.dimension();
+    const std::unique_ptr<Optimizer> ga = registry_.create("ga"),
+                                     local = registry_.create("nlopt:LD_SLSQP"),
+                                     polish = registry_.create("ipopt");
+    Outcome out;
+    std::vector<double> best;
+    double best_f = INFINITY;
+    auto consider = [&](const Result& r) {
+      if (best.empty() || pick_best(problem, {{&best, best_f}, {&r.x, r.f}}) == 1) {
+        best = r.x;
+        best_f = r.f;
+        return true;
+      }
+      return false;
+    };
+    auto left = [&] { return budget - ctx.used(); };
+    auto options = [&](const std::vector<double>* x0, long calls, std::uint64_t seed) {
+      RunOptions o;
+      if (x0) o.x0 = *x0;
+      o.budget = std::max(1L, calls);
+      o.seed = seed;
+      o.threads = ctx.threads;
+      return o;
+    };
+
+    // 1. The GA.
+    const long ga_budget = std::max(1L, static_cast<long>(p.real("global_share") * budget));
+    Result g = ga->minimize(problem, options(ctx.x0 ? &*ctx.x0 : nullptr, ga_budget, ctx.seed));
+    consider(g);
+    std::vector<std::vector<double>> starts = g.candidates;
+    if (starts.empty()) starts.push_back(g.x);
+    starts.resize(std::min<size_t>(starts.size(), p.integer("starts")));
+    const std::string ga_said = "GA " + std::to_string(g.evaluations.fitness) + " calls, f " +
+                                std::to_string(g.f);
+    g.solver = "ga";
+    out.stages.push_back(std::move(g));
+
+    // 2. SLSQP from each niche.
+    int refined = 0;
+    std::uint64_t stream = 1;
+    for (const std::vector<double>& x0 : starts) {
+      if (left() - reserve < 1) break;
+      const Result r = local->minimize(
+          problem, options(&x0, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+      ++refined;
+      consider(r);
+      out.candidates.push_back(r.x);
+    }
+    const double after_niches = best_f;
+
+    // 3. Monotonic basin hopping from the best.
+    Rng rng(ctx.seed * 0x9E3779B97F4A7C15ULL + 17);
+    const double step = p.real("perturbation");
+    int hops = 0, accepted = 0;
+    while (left() - reserve >= std::min(local_budget, 50L)) {
+      std::vector<double> y = best;
+      for (int i = 0; i < dim; ++i) {
+        const double lo = problem.lower()[i], hi = problem.upper()[i];
+        y[i] = std::clamp(y[i] + step * (hi - lo) * rng.uniform(-1.0, 1.0), lo, hi);
+      }
+      const Result r = local->minimize(
+          problem, options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+      ++hops;
+      if (consider(r)) ++accepted;
+    }
+    const double after_hops = best_f;
+
+    // 4. Ipopt's polish of the best.
+    std::string polish_said = "no budget left for Ipopt";
+    if (left() >= 1) {
+      Result r = polish->minimize(problem, options(&best, left(), ctx.seed + 7919 * stream++));
+      consider(r);
+      out.status = r.status;
+      polish_said = "Ipopt: " + r.message;
+      r.solver = "ipopt";
+      out.stages.push_back(std::move(r));
+    } else {
+      out.status = Status::budget_exhausted;
+    }
+    out.x = best;
+    out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " niches: f " +
+                  std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops, " +
+                  std::to_string(accepted) + " accepted: f " + std::to_string(after_hops) + "; " +
+                  polish_said;
+    return out;
+  }
+
+ private:
+  const Registry& registry_;
+};
+
+}  // namespace
+
+void register_hybrid(Registry& registry) {
+  registry.add("hybrid",
+               "the flagship hybrid: the GA, SLSQP from its archive's niches, monotonic basin "
+               "hopping with SLSQP, Ipopt's polish (optimizers/hybrid.hpp)",
+               {"hybrid"}, [&registry](const std::string&) { return std::make_unique<Hybrid>(registry); });
+}
+
+}  // namespace armplan

@@ -1,0 +1,25 @@
+// "hybrid": the flagship hybrid of a global search and local refinement, made
+// to find the best basin on every seed rather than the GA's nearest one:
+//  1. the paper's GA on a share of the budget (global_share);
+//  2. a cheap local method (NLopt's SLSQP on the smooth form) from each of the
+//     GA archive's first `starts` distinct candidates (their niches);
+//  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
+//     perturb every gene uniformly within +-perturbation of its range, refine
+//     locally, keep the result if it is better (verified first, then paper
+//     fitness), until the budget less the last stage's share is used;
+//  4. Ipopt polishes the best point with what is left (polish_share).
+// Every local run is a counted run on the same problem, with the exchange
+// method for the semi-infinite constraints (Optimizer::minimize). The
+// answer is the best point of all stages. Measured against polishing more
+// GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
+#pragma once
+
+#include "optimizers/registry.hpp"
+
+namespace armplan {
+
+// Registers "hybrid" on `registry`, whose "ga", "nlopt:LD_SLSQP" and
+// "ipopt" entries it runs (register those first).
+void register_hybrid(Registry& registry);
+
+}  // namespace armplan
