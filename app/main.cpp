@@ -198,7 +198,7 @@ int cmd_list() {
 struct PaperArgs {
   int seeds = 5;
   int threads = 0;
-  std::string solvers = "ga,ga>ipopt";
+  std::string solvers = "ga,ga>ipopt,hybrid";
   std::string out;
   int polish_top = 1;
 };

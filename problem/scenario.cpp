@@ -166,6 +166,8 @@ void validate(Scenario& s, const std::string& where) {
     fail(where, "smooth.torque_margin", "must be in [0, 1), got " + num(s.torque_margin));
   if (!(s.smoothing > 0 && s.smoothing <= 1))
     fail(where, "smooth.smoothing", "must be in (0, 1], got " + num(s.smoothing));
+  if (!(std::isinf(s.max_time) && s.max_time > 0) && !(s.max_time > 0 && s.max_time <= kMaxTime))
+    fail(where, "max_time", "must be in (0, " + num(kMaxTime) + "] s or absent, got " + num(s.max_time));
   if (s.exchange_rounds < 0 || s.exchange_rounds > kMaxExchangeRounds)
     fail(where, "smooth.exchange_rounds",
          "must be in 0.." + std::to_string(kMaxExchangeRounds) + ", got " +

@@ -3,6 +3,7 @@
 // formulation.md; the paper's two case studies are built in.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,6 +30,10 @@ struct PoseSpec {
   Elbow elbow = Elbow::positive;
 };
 
+// The relative slack of a deadline (Scenario::max_time) in the dense check:
+// Ipopt meets its constraints to ~1e-8, not exactly.
+inline constexpr double kDeadlineTolerance = 1e-6;
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -48,6 +53,10 @@ struct Scenario {
 
   int samples_per_segment = 50;    // b = samples * (m_p + 1) - m_p
   int verify_samples_per_segment = 2000;
+  // A deadline: feasible only if t_T <= max_time (1 + kDeadlineTolerance);
+  // the smooth form gets the row t_T / max_time - 1. +inf (the default): none.
+  // The epsilon-constraint sweep of `armplan pareto` sets it.
+  double max_time = std::numeric_limits<double>::infinity();
   double torque_tolerance = 1e-3;  // feasible: peak |tau|/tau_max <= 1 + this
   double clearance_tolerance = 0;  // feasible: min clearance >= this [m]
 
@@ -77,6 +86,7 @@ inline constexpr int kMaxObstacles = 1000;
 inline constexpr int kMaxSamples = 100'000;         // samples_per_segment
 inline constexpr int kMaxVerifySamples = 1'000'000;  // verification.samples_per_segment
 inline constexpr int kMaxExchangeRounds = 100;       // smooth.exchange_rounds
+inline constexpr double kMaxTime = 1e6;              // s, max_time when finite
 inline constexpr double kMaxLength = 1000;           // m, each link
 inline constexpr double kMaxMass = 1e6;              // kg, each link
 inline constexpr double kMaxTorque = 1e9;            // N m, each torque limit

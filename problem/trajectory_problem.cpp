@@ -242,6 +242,7 @@ ConstraintLayout TrajectoryProblem::constraint_layout() const {
   c.samples = criteria_samples();
   c.joints = layout_.joints;
   c.obstacles = static_cast<int>(scenario_.obstacles.size());
+  c.deadline = std::isfinite(scenario_.max_time);
   return c;
 }
 
@@ -350,12 +351,17 @@ const char* to_string(ConstraintLayout::Block b) {
     case ConstraintLayout::Block::torque: return "torque";
     case ConstraintLayout::Block::clearance: return "clearance";
     case ConstraintLayout::Block::reach: return "reach";
+    case ConstraintLayout::Block::deadline: return "deadline";
   }
   return "unknown";
 }
 
 ConstraintLayout::Row ConstraintLayout::describe(int row) const {
   Row r;
+  if (deadline && row == deadline_row()) {
+    r.block = Block::deadline;
+    return r;
+  }
   if (row < 0 || row >= reach()) return r;  // the reach row (or out of range)
   r.sample = row / per_sample();
   const int k = row % per_sample();
@@ -515,7 +521,8 @@ Verification TrajectoryProblem::verify(const double* x) const {
   });
   });
   v.feasible = v.peak_torque_ratio <= 1.0 + s.torque_tolerance &&
-               v.min_clearance >= s.clearance_tolerance;
+               v.min_clearance >= s.clearance_tolerance &&
+               traj.total_duration() <= s.max_time * (1.0 + kDeadlineTolerance);
   return v;
 }
 
@@ -590,6 +597,7 @@ template <typename T>
   });
   if (constraints) {
     constraints[rows.reach()] = d.elbow_cosine * d.elbow_cosine - 1.0;
+    if (rows.deadline) constraints[rows.deadline_row()] = traj.total_duration() / s.max_time - 1.0;
     if (!points_.empty()) point_rows<T>(traj, constraints + rows.size());
   }
   *objective = s.weights[1] * travel + s.weights[2] * length +
@@ -680,6 +688,13 @@ void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
       const Jet& ec = dj.elbow_cosine;
       for (int i = 0; i < in.width; ++i)
         jacobian[static_cast<std::ptrdiff_t>(rows.reach()) * dim + c0 + i] = 2.0 * ec.a * ec.v[i];
+      if (rows.deadline)  // t_T / max_time - 1: 1 / max_time for each segment time
+        for (int i = 0; i < in.width; ++i) {
+          const int gene = c0 + i;
+          const bool time = gene >= layout_.times() && gene < layout_.times() + segments;
+          jacobian[static_cast<std::ptrdiff_t>(rows.deadline_row()) * dim + gene] =
+              time ? 1.0 / s.max_time : 0.0;
+        }
       // The added points' rows (a few): by the Jets themselves.
       if (!points_.empty()) {
         std::vector<Jet> pj(static_cast<size_t>(num_constraints() - rows.size()));

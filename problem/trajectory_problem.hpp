@@ -66,14 +66,16 @@ struct Plan : Decoded<double> {
 
 // The smooth form's constraint rows by name (cf. ifopt's ConstraintSet):
 // for each criteria sample, the torque block (one row per joint) and the
-// clearance block (one row per obstacle and link), then the reach row.
+// clearance block (one row per obstacle and link), then the reach row, then
+// (a scenario with a max_time) the deadline row t_T / max_time - 1.
 struct ConstraintLayout {
-  enum class Block { torque, clearance, reach };
+  enum class Block { torque, clearance, reach, deadline };
   struct Row {
     Block block = Block::reach;
     int sample = -1, joint = -1, obstacle = -1, link = -1;  // -1: not this block's
   };
   int samples = 0, joints = 0, obstacles = 0;
+  bool deadline = false;
 
   int per_sample() const { return joints * (1 + obstacles); }
   int torque(int sample, int joint) const { return sample * per_sample() + joint; }
@@ -81,7 +83,8 @@ struct ConstraintLayout {
     return sample * per_sample() + joints + obstacle * joints + link;
   }
   int reach() const { return samples * per_sample(); }
-  int size() const { return reach() + 1; }
+  int deadline_row() const { return reach() + 1; }  // when `deadline`
+  int size() const { return reach() + 1 + (deadline ? 1 : 0); }
   Row describe(int row) const;
   // "torque, sample 12, joint 2" (1-based, as in the files).
   std::string describe_text(int row) const;

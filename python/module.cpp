@@ -511,6 +511,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("clearance_margin", &Scenario::clearance_margin)
       .def_readonly("torque_margin", &Scenario::torque_margin)
       .def_readonly("smoothing", &Scenario::smoothing)
+      .def_readonly("exchange_rounds", &Scenario::exchange_rounds)
       .def_property_readonly("gene_names", &gene_names)
       .def("__repr__", [](const Scenario& s) { return "<armplan.Scenario '" + s.name + "'>"; });
 

@@ -211,6 +211,7 @@ TEST(Constraints, NamedRowsHoldWhatTheirNamesSay) {
         EXPECT_EQ(rows.clearance(d.sample, d.obstacle, d.link), r);
         break;
       case ConstraintLayout::Block::reach: EXPECT_EQ(rows.reach(), r); break;
+      case ConstraintLayout::Block::deadline: ADD_FAILURE() << "no deadline row here"; break;
     }
   }
   EXPECT_EQ(rows.describe_text(rows.clearance(11, 0, 2)), "clearance, sample 12, obstacle 1, link 3");
@@ -308,5 +309,46 @@ TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
         EXPECT_EQ(Jk, Jb) << sc.name << " " << simd::to_string(arch);
       }
     }
+  }
+}
+
+// A deadline (Scenario::max_time, the epsilon-constraint of armplan pareto):
+// one row t_T / max_time - 1 after the reach row, its Jacobian 1 / max_time
+// on each segment time and 0 elsewhere (hand-computed), the same as the
+// Jets'; the dense check fails a trajectory longer than the deadline.
+TEST(Gradient, DeadlineRow) {
+  Scenario s = *builtin_scenario("paper-obstacle");
+  s.max_time = 3.0;
+  validate(s, "test");
+  const TrajectoryProblem p(s);
+  const ConstraintLayout rows = p.constraint_layout();
+  ASSERT_TRUE(rows.deadline);
+  EXPECT_EQ(p.num_constraints(), rows.reach() + 2);
+  EXPECT_EQ(rows.describe_text(rows.deadline_row()), "deadline");
+  const int n = p.dimension(), m = p.num_constraints();
+  for (const auto& x : sample_points(p, 4, 41)) {
+    double f, fa;
+    std::vector<double> g(n), c(m), J(m * n), ga(n), ca(m), Ja(m * n);
+    p.smooth(x.data(), &f, g.data(), c.data(), J.data());
+    p.smooth_autodiff(x.data(), &fa, ga.data(), ca.data(), Ja.data());
+    double total = 0;
+    for (int i = p.layout().times(); i < n; ++i) total += x[i];
+    EXPECT_NEAR(c[rows.deadline_row()], total / 3.0 - 1.0, 1e-15);
+    for (int i = 0; i < n; ++i) {
+      const double expect = i >= p.layout().times() ? 1.0 / 3.0 : 0.0;
+      EXPECT_EQ(J[rows.deadline_row() * n + i], expect) << "gene " << i;
+      EXPECT_NEAR(Ja[rows.deadline_row() * n + i], expect, 1e-15);
+    }
+    std::vector<double> y = x;
+    for (int i = p.layout().times(); i < n; ++i) y[i] = 0.5;  // t_T = 1 s: within the deadline
+    const Verification slow = p.verify(x.data());
+    if (total > 3.0 * (1 + kDeadlineTolerance)) {
+      EXPECT_FALSE(slow.feasible);
+    }
+    Scenario free_of_it = s;
+    free_of_it.max_time = std::numeric_limits<double>::infinity();
+    validate(free_of_it, "test");
+    const TrajectoryProblem q(free_of_it);
+    EXPECT_EQ(p.verify(y.data()).feasible, q.verify(y.data()).feasible);
   }
 }

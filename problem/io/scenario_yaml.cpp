@@ -185,7 +185,7 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
   Reader rd(where);
   if (!root || root.IsNull()) throw InputError(where + ": the file is empty");
   rd.only(root, "", {"name", "description", "robot", "start", "goal", "via_points",
-                     "obstacles", "weights", "bounds", "samples_per_segment",
+                     "obstacles", "weights", "bounds", "max_time", "samples_per_segment",
                      "verification", "smooth"});
   Scenario s = *builtin_scenario("paper-free");  // defaults of formulation.md
   s.description.clear();
@@ -257,6 +257,7 @@ Scenario parse_scenario_yaml(const std::string& text, const std::string& where) 
     if (b["via_velocity"]) s.via_velocity = rd.interval(b["via_velocity"], "bounds.via_velocity");
     if (b["segment_time"]) s.segment_time = rd.interval(b["segment_time"], "bounds.segment_time");
   }
+  if (root["max_time"]) s.max_time = rd.number(root["max_time"], "max_time");
   if (root["samples_per_segment"])
     s.samples_per_segment =
         rd.integer(root["samples_per_segment"], "samples_per_segment", 2, limits::kMaxSamples);
@@ -386,6 +387,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   out << YAML::Key << "segment_time" << YAML::Value;
   seq({s.segment_time.lower, s.segment_time.upper});
   out << YAML::EndMap;
+  if (std::isfinite(s.max_time)) out << YAML::Key << "max_time" << YAML::Value << s.max_time;
   out << YAML::Key << "samples_per_segment" << YAML::Value << s.samples_per_segment;
   out << YAML::Key << "verification" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "samples_per_segment" << YAML::Value << s.verify_samples_per_segment;
