@@ -56,6 +56,14 @@ void register_solver(const std::string& key, const std::string& description,
   registry().add(key, description, std::move(names), std::move(factory), replace);
 }
 
+#if !ARMPLAN_WITH_PAGMO
+std::vector<std::vector<double>> evolve_two_objectives(
+    const std::string& algorithm, const std::vector<double>&, const std::vector<double>&,
+    const std::function<std::array<double, 2>(const double*)>&, long, int, std::uint64_t) {
+  throw InputError("multi-objective '" + algorithm + "': this armplan was built without pagmo");
+}
+#endif
+
 std::vector<std::string> built_backends() {
   std::vector<std::string> out;
 #if ARMPLAN_WITH_NLOPT

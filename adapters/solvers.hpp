@@ -4,6 +4,9 @@
 // ...) is simply absent: `armplan list` shows what was built.
 #pragma once
 
+#include <array>
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,18 @@ const Registry& default_registry();
 void register_solver(const std::string& key, const std::string& description,
                      Registry::Factory factory, std::vector<std::string> names = {},
                      bool replace = false);
+
+// pagmo's multi-objective algorithms, "nsga2" or "moead", on two objectives
+// to minimize over the box [lower, upper]: the final population (its decision
+// vectors), after `evaluations` calls of `objectives` (rounded down to whole
+// generations of `population`; nsga2 needs a multiple of 4). For
+// `armplan pareto`. Throws InputError when pagmo is not built or the
+// algorithm is unknown.
+std::vector<std::vector<double>> evolve_two_objectives(
+    const std::string& algorithm, const std::vector<double>& lower,
+    const std::vector<double>& upper,
+    const std::function<std::array<double, 2>(const double*)>& objectives, long evaluations,
+    int population, std::uint64_t seed);
 
 // The backends this build has ("nlopt", "ipopt", "ceres", "pagmo").
 std::vector<std::string> built_backends();

@@ -1,5 +1,5 @@
 # armplan::app: output formats; the armplan command.
-add_library(armplan_app report.cpp plot.cpp html_report.cpp)
+add_library(armplan_app report.cpp plot.cpp html_report.cpp pareto.cpp)
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE ARMPLAN_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT ARMPLAN_GIT)
@@ -9,7 +9,7 @@ set_source_files_properties(html_report.cpp PROPERTIES COMPILE_DEFINITIONS
   "ARMPLAN_VERSION=\"${PROJECT_VERSION}\";ARMPLAN_GIT=\"${ARMPLAN_GIT}\"")
 add_library(armplan::app ALIAS armplan_app)
 target_link_libraries(armplan_app PUBLIC armplan::problem armplan::problem_io armplan::optimizers
-                      armplan::bench nlohmann_json::nlohmann_json)
+                      armplan::bench armplan::solvers nlohmann_json::nlohmann_json)
 
 add_executable(armplan main.cpp)
 if(ARMPLAN_WITH_MPI)

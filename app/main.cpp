@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "adapters/solvers.hpp"
+#include "app/pareto.hpp"
 #include "app/plot.hpp"
 #include "app/html_report.hpp"
 #include "app/report.hpp"
@@ -425,6 +426,47 @@ int cmd_suite_list(const SuiteArgs& a) {
   return 0;
 }
 
+struct ParetoArgs {
+  std::string scenario = "paper-free";
+  std::string out;
+  std::uint64_t seed = 1;
+  int points = 12;
+  int population = 52;
+  bool no_evolutionary = false;
+};
+
+// `armplan pareto`: the time / path-cost front (app/pareto.hpp).
+int cmd_pareto(const ParetoArgs& a) {
+  const Scenario scenario = resolve_scenario(a.scenario);
+  OutputDir out(a.out);  // checked before the work; removed again if nothing is written
+  ParetoOptions o;
+  o.points = a.points;
+  o.seed = a.seed;
+  o.population = a.population;
+  o.evolutionary = !a.no_evolutionary;
+  const ParetoResult r = pareto_front(scenario, o);
+  std::cout << std::fixed << std::setprecision(4) << "paper weights' optimum: t_T " << r.weighted.t_T
+            << " s, path cost " << r.weighted.path_cost << ", f " << r.weighted.fitness
+            << (r.weighted.verified ? " (verified)" : " (NOT verified)") << "\n";
+  auto show = [&](const char* name, const std::vector<FrontPoint>& set, double hv) {
+    std::cout << name << ": " << set.size() << " verified non-dominated points, hypervolume " << hv
+              << "\n";
+    for (const FrontPoint& p : set)
+      std::cout << "  t_T " << p.t_T << " s  path cost " << p.path_cost << "  peak "
+                << p.peak_torque_ratio << "  " << p.method << "\n";
+  };
+  show("epsilon-constraint", r.epsilon, r.hv_epsilon);
+  if (o.evolutionary) {
+    show("NSGA-II", r.nsga2, r.hv_nsga2);
+    show("MOEA/D", r.moead, r.hv_moead);
+  }
+  std::cout << "cost: the sweep " << r.epsilon_calls << " problem calls (its start included); "
+            << "NSGA-II and MOEA/D " << r.evolutionary_evaluations << " evaluations each; "
+            << "hypervolume reference (" << r.reference[0] << " s, " << r.reference[1] << ")\n";
+  for (const std::string& f : write_pareto(r, scenario.name, out)) std::cout << "wrote " << f << "\n";
+  return 0;
+}
+
 int cmd_suite_show(const SuiteArgs& a) {
   if (!is_suite_instance(a.id)) suite_instance(a.id);  // throws, naming the form
   std::cout << suite_instance_yaml(a.id) << "\n";
@@ -467,6 +509,17 @@ int main(int argc, char** argv) {
   paper->add_option("--threads", pa.threads, "threads (default: all cores)")->check(CLI::PositiveNumber);
   paper->add_option("--out", pa.out, "folder for the table and the best runs");
   paper->add_option("--polish-top", pa.polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
+
+  ParetoArgs pe;
+  auto* pareto = app.add_subcommand("pareto", "the trade-off front of time and path cost");
+  pareto->add_option("--scenario", pe.scenario, "built-in name, suite instance or YAML file")->capture_default_str();
+  pareto->add_option("--out", pe.out, "folder for front.csv, front.json and the figure")->required();
+  add_integer(pareto, "--seed", pe.seed, 0, kMaxSeed, "random seed");
+  pareto->add_option("--points", pe.points, "points of the epsilon-constraint sweep, both ends included")
+      ->check(CLI::Range(2, 200))->capture_default_str();
+  pareto->add_option("--population", pe.population, "NSGA-II and MOEA/D population (a multiple of 4)")
+      ->check(CLI::Range(8, 100000))->capture_default_str();
+  pareto->add_flag("--no-evolutionary", pe.no_evolutionary, "the sweep only (no NSGA-II, MOEA/D)");
 
   PlotArgs pl;
   auto* plot = app.add_subcommand("plot", "figures of a solution.json or of a bench folder");
@@ -573,6 +626,7 @@ int main(int argc, char** argv) {
     if (*verify) return cmd_verify(verify_path);
     if (*list) return cmd_list();
     if (*paper) return cmd_paper(pa);
+    if (*pareto) return cmd_pareto(pe);
     if (*bench) {
       bx.scenarios_given = scenarios_opt->count() > 0;
       return cmd_bench(bc, bx);

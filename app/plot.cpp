@@ -139,6 +139,10 @@ std::string num(double v) {
 
 bool have_gnuplot() { return !find_gnuplot().empty(); }
 
+void draw_gnuplot(const std::string& dir, const std::vector<std::string>& scripts) {
+  run_gnuplot(dir, scripts);
+}
+
 PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<double>& x,
                          const std::string& title, const std::string& dir_name,
                          const PlotOptions& opt) {

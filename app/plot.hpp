@@ -59,4 +59,8 @@ PlotReport plot_bench(const bench::BenchFolder& bench,
 // Whether gnuplot is on the PATH.
 bool have_gnuplot();
 
+// Runs gnuplot scripts written in `dir` there (one process, no shell);
+// throws std::runtime_error with what gnuplot said when it fails.
+void draw_gnuplot(const std::string& dir, const std::vector<std::string>& scripts);
+
 }  // namespace armplan

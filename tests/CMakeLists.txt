@@ -25,6 +25,7 @@ add_dependencies(cli_test armplan)
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(solvers_test armplan::solvers armplan::problem)
 armplan_test(exchange_test armplan::solvers armplan::problem)
+armplan_test(pareto_test armplan::app armplan::solvers armplan::problem)
 armplan_test(bench_test armplan::bench armplan::problem)
 target_compile_definitions(bench_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMPLAN_EXE="$<TARGET_FILE:armplan>")

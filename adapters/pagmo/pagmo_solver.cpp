@@ -4,6 +4,8 @@
 #include <pagmo/algorithms/cmaes.hpp>
 #include <pagmo/algorithms/de.hpp>
 #include <pagmo/algorithms/gaco.hpp>
+#include <pagmo/algorithms/moead.hpp>
+#include <pagmo/algorithms/nsga2.hpp>
 #include <pagmo/algorithms/pso.hpp>
 #include <pagmo/algorithms/sade.hpp>
 #include <pagmo/algorithms/sga.hpp>
@@ -14,6 +16,7 @@
 #include <cmath>
 #include <memory>
 
+#include "adapters/solvers.hpp"
 #include "optimizers/registry.hpp"
 
 namespace armplan {
@@ -36,6 +39,20 @@ struct Udp {
     return constrained ? problem->num_constraints() : 0;
   }
   std::string get_name() const { return "armplan:" + problem->name(); }
+};
+
+// Two objectives of a box-bounded vector, for pagmo's multi-objective
+// algorithms.
+struct TwoObjectives {
+  const std::function<std::array<double, 2>(const double*)>* objectives = nullptr;
+  std::vector<double> lower, upper;
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    const std::array<double, 2> f = (*objectives)(x.data());
+    return {f[0], f[1]};
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {lower, upper}; }
+  pagmo::vector_double::size_type get_nobj() const { return 2; }
+  std::string get_name() const { return "armplan:two-objectives"; }
 };
 
 class PagmoSolver final : public Optimizer {
@@ -97,6 +114,30 @@ class PagmoSolver final : public Optimizer {
 };
 
 }  // namespace
+
+std::vector<std::vector<double>> evolve_two_objectives(
+    const std::string& algorithm, const std::vector<double>& lower,
+    const std::vector<double>& upper,
+    const std::function<std::array<double, 2>(const double*)>& objectives, long evaluations,
+    int population, std::uint64_t seed) {
+  if (algorithm != "nsga2" && algorithm != "moead")
+    throw InputError("multi-objective algorithm '" + algorithm + "': expected nsga2 or moead");
+  if (population < 8 || (algorithm == "nsga2" && population % 4 != 0))
+    throw InputError("multi-objective '" + algorithm + "': population " +
+                     std::to_string(population) + " (at least 8; nsga2: a multiple of 4)");
+  const unsigned gens =
+      static_cast<unsigned>(std::max(1L, (evaluations - population) / population));
+  const unsigned s = static_cast<unsigned>(seed);
+  pagmo::algorithm algo = algorithm == "nsga2"
+                              ? pagmo::algorithm{pagmo::nsga2(gens, 0.95, 10., 0.01, 50., s)}
+                              : pagmo::algorithm{pagmo::moead(gens, "grid", "tchebycheff",
+                                                              std::min<unsigned>(20u, population - 1),
+                                                              1.0, 0.5, 20., 0.9, 2u, true, s)};
+  pagmo::problem prob{TwoObjectives{&objectives, lower, upper}};
+  pagmo::population pop(prob, static_cast<pagmo::population::size_type>(population), s);
+  pop = algo.evolve(pop);
+  return {pop.get_x().begin(), pop.get_x().end()};
+}
 
 void register_pagmo(Registry& registry) {
   for (const char* a : {"sga", "de", "sade", "cmaes", "pso", "xnes", "gaco"}) {
