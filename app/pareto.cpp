@@ -19,6 +19,13 @@ namespace armplan {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The augmented epsilon-constraint (cf. AUGMECON): the sweep minimizes
+// P + rho t_T, so that of two paths of equal cost the faster is taken (no
+// weakly efficient points) and Ipopt's problem is not degenerate in the
+// durations where the deadline does not bind (with rho = 0 or 1e-3 its
+// path-optimal run from paper-obstacle's optimum ended at the budget
+// without a verified improvement; with 1e-2 it converged).
+constexpr double rho = 1e-2;
 
 // The scenario with other weights (f_ot, f_q, f_c, t_T) and a deadline.
 Scenario variant(const Scenario& base, std::array<double, 4> weights, double max_time = kInf) {
@@ -142,7 +149,7 @@ ParetoResult pareto_front(const Scenario& base, const ParetoOptions& o) {
   const Result tr = ipopt(fastest, w.x);
   sweep.push_back(measured(paper, base, tr.x, "time-optimal", tr.calls.total()));
   // The path-optimal end: minimize P, no deadline.
-  const TrajectoryProblem shortest(variant(base, {1, 1, 1, 0}));
+  const TrajectoryProblem shortest(variant(base, {1, 1, 1, rho}));
   const Result pr = ipopt(shortest, w.x);
   FrontPoint path_end = measured(paper, base, pr.x, "path-optimal", pr.calls.total());
   const double t_lo = sweep.front().t_T, t_hi = path_end.t_T;
@@ -156,7 +163,7 @@ ParetoResult pareto_front(const Scenario& base, const ParetoOptions& o) {
   for (int k = o.points - 2; k >= 1 && t_hi > t_lo; --k) {
     const double u = static_cast<double>(k) / (o.points - 1);
     const double T = t_lo + (t_hi - t_lo) * u * u;
-    const TrajectoryProblem eps(variant(base, {1, 1, 1, 0}, T));
+    const TrajectoryProblem eps(variant(base, {1, 1, 1, rho}, T));
     const double t_now = paper.criteria(x.data()).t_T;
     const std::vector<double> x0 = t_now > T ? rescaled(eps, x, T / t_now * (1 - 1e-9)) : x;
     const Result r = ipopt(eps, x0);

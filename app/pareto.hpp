@@ -3,9 +3,11 @@
 // length), every point feasible on the dense grid (torque limits, clearance).
 //
 //  - epsilon-constraint sweep: the time-optimal end (minimize t_T, Ipopt from
-//    the weighted-sum optimum), the path-optimal end (minimize P, no
-//    deadline), and between them a ladder of deadlines T: minimize P subject
-//    to t_T <= T (Scenario::max_time), from the longest T down, each
+//    the weighted-sum optimum), the path-optimal end (minimize P + 0.01 t_T,
+//    no deadline), and between them a ladder of deadlines T: minimize
+//    P + 0.01 t_T subject to t_T <= T (Scenario::max_time; the small time
+//    term is the augmented epsilon-constraint's: no weakly efficient
+//    points), from the longest T down, each
 //    warm-started from its neighbour's point (durations scaled into the
 //    deadline) and polished by Ipopt, with the exchange method;
 //  - beside it, pagmo's NSGA-II and MOEA/D on (t_T, P + penalties) with as
