@@ -1,4 +1,4 @@
-# expect 2: armplan: error: {file}: field 'colour': unknown field (expected one of: name, description, robot, start, goal, via_points, obstacles, weights, bounds, samples_per_segment, verification, smooth)
+# expect 2: armplan: error: {file}: field 'colour': unknown field (expected one of: name, description, robot, start, goal, via_points, obstacles, weights, bounds, max_time, samples_per_segment, verification, smooth)
 name: paper/free
 description: "suite armplan-v1: the paper's case study (3 links, 1 via point, 0 obstacles)"
 robot:
