@@ -688,7 +688,9 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   c.out = (dir / "bench").string();
   c.worker = script.string();
   c.isolate = true;
-  c.timeout_s = 2 * armplan::testing_util::time_scale();  // Ipopt's seed 1 must finish within it
+  // Ipopt's seed 1 must finish within it: about 1 s alone here, over 2 s
+  // when ctest runs the pareto or hybrid tests beside it (CI, 2026-12-14).
+  c.timeout_s = 6 * armplan::testing_util::time_scale();
   c.jobs = 2;
   std::ostringstream sink;
   EXPECT_EQ(run(c, sink), 4);  // seeds 2 and 3 of both solvers

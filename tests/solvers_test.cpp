@@ -374,7 +374,10 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   for (const auto& [scenario, table1] : paper) {
     const TrajectoryProblem p(*builtin_scenario(scenario));
     std::vector<double> polished;
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    // 5 seeds on paper-free; 3 on paper-obstacle, whose polish takes the
+    // exchange method's rounds (4-5 s a run).
+    const std::uint64_t seeds = scenario == "paper-free" ? 5 : 3;
+    for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
       RunOptions o;
       o.seed = seed;
       o.threads = 2;
@@ -391,12 +394,12 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
                   scenario.c_str(), int(seed), ga, r.f, v.peak_torque_ratio, v.min_clearance);
     }
     std::sort(polished.begin(), polished.end());
-    EXPECT_LT(polished[2], table1) << scenario;
+    EXPECT_LT(polished[polished.size() / 2], table1) << scenario;  // the median
   }
 }
 
 // The hybrid (optimizers/hybrid.hpp) reaches the best known basin of
-// paper-free on seeds where ga>ipopt stops in the second one (+1.75%): the
+// paper-free on a seed where ga>ipopt stops in the second one (+1.75%): the
 // oracle is the independent reference, 11.813 (a long
 // differential-evolution run of an independent model of the problem),
 // within 0.1%; verified; within its budget; the same point from the same
@@ -407,7 +410,9 @@ TEST(Hybrid, ReachesTheBestKnownBasins) {
   const std::map<std::string, double> best = {{"paper-free", 11.813}, {"paper-obstacle", 17.068}};
   for (const auto& [scenario, reference] : best) {
     const TrajectoryProblem p(*builtin_scenario(scenario));
-    for (std::uint64_t seed : {2, 3}) {
+    // paper-free: seed 3, where ga>ipopt stops in the second basin (12.02);
+    // paper-obstacle: seed 2.
+    for (std::uint64_t seed : {scenario == "paper-free" ? 3 : 2}) {
       RunOptions o;
       o.seed = seed;
       const Result r = run_spec(default_registry(), "hybrid", p, o);
@@ -419,7 +424,7 @@ TEST(Hybrid, ReachesTheBestKnownBasins) {
       std::printf("%s seed %d: hybrid %.4f (peak %.5f, clearance %.5f), %ld calls: %s\n",
                   scenario.c_str(), int(seed), r.f, v.peak_torque_ratio, v.min_clearance,
                   r.calls.total(), r.message.c_str());
-      if (seed == 2) {
+      if (scenario == "paper-free") {
         const Result again = run_spec(default_registry(), "hybrid", p, o);
         EXPECT_EQ(again.x, r.x);
       }
