@@ -36,24 +36,23 @@ Scenario variant(const Scenario& base, std::array<double, 4> weights, double max
   return s;
 }
 
-// A point as the front sees it: criteria and the dense check on `problem`
-// (whose deadline, if any, the check includes).
-FrontPoint measured(const TrajectoryProblem& problem, const Scenario& base,
+// A point as the front sees it: its criteria and paper fitness on `paper`
+// (the scenario's own weights), the dense check on `check` (the problem it
+// was found on: its deadline, if any, included).
+FrontPoint measured(const TrajectoryProblem& paper, const TrajectoryProblem& check,
                     const std::vector<double>& x, const std::string& method, long calls) {
   FrontPoint p;
   p.method = method;
-  p.deadline = problem.scenario().max_time;
+  p.deadline = check.scenario().max_time;
   p.x = x;
   p.calls = calls;
-  const Criteria c = problem.criteria(x.data());
+  const Criteria c = paper.criteria(x.data());
   p.t_T = c.t_T;
   p.f_q = c.f_q;
   p.f_c = c.f_c;
   p.path_cost = c.f_q + c.f_c;
-  p.fitness = base.weights[0] * c.f_ot + base.weights[1] * c.f_q + base.weights[2] * c.f_c +
-              base.weights[3] * c.t_T;
-  if (!std::isfinite(c.fitness)) p.fitness = kInf;
-  const Verification v = problem.verify(x.data());
+  p.fitness = c.fitness;
+  const Verification v = check.verify(x.data());
   p.peak_torque_ratio = v.peak_torque_ratio;
   p.min_clearance = v.min_clearance;
   p.verified = v.feasible && std::isfinite(c.fitness);
@@ -140,18 +139,18 @@ ParetoResult pareto_front(const Scenario& base, const ParetoOptions& o) {
   ro.seed = o.seed;
   const Result w = make_solver(reg, "hybrid")->minimize(paper, ro);
   res.epsilon_calls += w.calls.total();
-  res.weighted = measured(paper, base, w.x, "paper-weights", w.calls.total());
+  res.weighted = measured(paper, paper, w.x, "paper-weights", w.calls.total());
 
   std::vector<FrontPoint> sweep;
   // The time-optimal end: minimize t_T subject to the torque limits and
   // clearance (f = f_ot + t_T for the keep-start rule).
   const TrajectoryProblem fastest(variant(base, {1, 0, 0, 1}));
   const Result tr = ipopt(fastest, w.x);
-  sweep.push_back(measured(paper, base, tr.x, "time-optimal", tr.calls.total()));
+  sweep.push_back(measured(paper, paper, tr.x, "time-optimal", tr.calls.total()));
   // The path-optimal end: minimize P, no deadline.
   const TrajectoryProblem shortest(variant(base, {1, 1, 1, rho}));
   const Result pr = ipopt(shortest, w.x);
-  FrontPoint path_end = measured(paper, base, pr.x, "path-optimal", pr.calls.total());
+  FrontPoint path_end = measured(paper, paper, pr.x, "path-optimal", pr.calls.total());
   const double t_lo = sweep.front().t_T, t_hi = path_end.t_T;
   // The weighted-sum optimum is a point of the front (the scalarization's
   // minimum), found by the sweep's start.
@@ -167,7 +166,7 @@ ParetoResult pareto_front(const Scenario& base, const ParetoOptions& o) {
     const double t_now = paper.criteria(x.data()).t_T;
     const std::vector<double> x0 = t_now > T ? rescaled(eps, x, T / t_now * (1 - 1e-9)) : x;
     const Result r = ipopt(eps, x0);
-    FrontPoint p = measured(eps, base, r.x, "epsilon", r.calls.total());
+    FrontPoint p = measured(paper, eps, r.x, "epsilon", r.calls.total());
     if (p.verified) x = r.x;
     sweep.push_back(std::move(p));
   }
@@ -190,7 +189,7 @@ ParetoResult pareto_front(const Scenario& base, const ParetoOptions& o) {
       std::vector<FrontPoint> pts;
       for (const auto& y : evolve_two_objectives(algo, paper.lower(), paper.upper(), objectives,
                                                  res.epsilon_calls, o.population, o.seed))
-        pts.push_back(measured(paper, base, y, algo, 0));
+        pts.push_back(measured(paper, paper, y, algo, 0));
       (std::string(algo) == "nsga2" ? res.nsga2 : res.moead) = front_of(pts);
     }
   }

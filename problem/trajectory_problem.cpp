@@ -217,6 +217,23 @@ void for_each_link_obstacle(const std::vector<Circle>& obstacles, const P& p, in
   }
 }
 
+// The smooth form's rows of one instant, in the layout's order from `out`:
+// each joint's torque (tau_i / ((1 - torque_margin) tau_i,max))^2 - 1, then
+// each obstacle and link's clearance 1 - d^2 / (r + clearance_margin)^2. The
+// one definition for a criteria sample and a point the exchange method adds.
+template <typename T, typename Tau, typename P>
+[[gnu::always_inline]] inline void instant_rows(const Scenario& s, int n, const Tau& tau,
+                                                const P& p, T* out) {
+  for (int i = 0; i < n; ++i) {
+    const T r = tau[i] / ((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
+    out[i] = r * r - 1.0;
+  }
+  for_each_link_obstacle(s.obstacles, p, n, [&](const Circle& ob, int o, int k, const T& d2) {
+    const double R = ob.radius + s.clearance_margin;
+    out[n + o * n + k] = 1.0 - d2 / (R * R);
+  });
+}
+
 // A problem is made only of a scenario validate() passed: one that skipped it
 // has no start configuration (Trajectory would read past an empty vector).
 Scenario checked(Scenario s) {
@@ -272,14 +289,8 @@ void TrajectoryProblem::point_rows(const Trajectory<T>& traj, T* out) const {
     const T t = traj.duration(pt.segment) * pt.u;
     traj.evaluate(pt.segment, t, q.data(), qd.data(), qdd.data());
     kinematics_dynamics<T>(s.robot, q.data(), qd.data(), qdd.data(), p.data(), tau.data());
-    for (int i = 0; i < n; ++i) {
-      const T r = tau[i] / ((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
-      *out++ = r * r - 1.0;
-    }
-    for_each_link_obstacle(s.obstacles, p, n, [&](const Circle& ob, int, int, const T& d2) {
-      const double R = ob.radius + s.clearance_margin;
-      *out++ = 1.0 - d2 / (R * R);
-    });
+    instant_rows<T>(s, n, tau, p, out);
+    out += constraint_layout().per_sample();
   }
 }
 
@@ -574,16 +585,7 @@ template <typename T>
       const T dx = st.p[n - 1].x - tip_prev.x, dy = st.p[n - 1].y - tip_prev.y;
       length += sqrt(dx * dx + dy * dy + e2) - e;
     }
-    if (constraints) {
-      for (int i = 0; i < n; ++i) {
-        const T r = st.tau[i] / ((1.0 - s.torque_margin) * s.robot.torque_limits[i]);
-        constraints[rows.torque(sample, i)] = r * r - 1.0;
-      }
-      for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int k, const T& d2) {
-        const double R = ob.radius + s.clearance_margin;
-        constraints[rows.clearance(sample, o, k)] = 1.0 - d2 / (R * R);
-      });
-    }
+    if (constraints) instant_rows<T>(s, n, st.tau, st.p, constraints + rows.torque(sample, 0));
     if constexpr (std::is_same_v<T, double>) {
       if (positions)
         for (int k = 0; k < n; ++k) {
