@@ -103,7 +103,15 @@ class Hybrid final : public Optimizer {
     std::string polish_said = "no budget left for Ipopt";
     if (left() >= 1) {
       Result r = polish->minimize(problem, options(&best, left(), ctx.seed + 7919 * stream++));
-      consider(r);
+      // Its verified answer is the run's even at a higher fitness: its
+      // exchange rounds keep the limits between the samples exactly, where
+      // the best SLSQP point may exceed one within the dense check's tolerance.
+      if (std::isfinite(r.f) && problem.acceptable(r.x.data())) {
+        best = r.x;
+        best_f = r.f;
+      } else {
+        consider(r);
+      }
       out.status = r.status;
       polish_said = "Ipopt: " + r.message;
       r.solver = "ipopt";

@@ -10,7 +10,10 @@
 //  4. Ipopt polishes the best point with what is left (polish_share).
 // Every local run is a counted run on the same problem, with the exchange
 // method for the semi-infinite constraints (Optimizer::minimize). The
-// answer is the best point of all stages. Measured against polishing more
+// answer is Ipopt's if verified (its exchange rounds keep the limits between
+// the samples exactly, at a fitness a little above an SLSQP point that
+// exceeds one within the dense check's tolerance), else the best point of
+// all stages (verified first, then paper fitness). Measured against polishing more
 // GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
 #pragma once
 

@@ -107,21 +107,33 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
 void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
                                 Outcome& out) const {
   std::vector<double> x = out.end.empty() ? out.x : out.end;
-  if (x.empty() || problem.acceptable(x.data())) return;
+  if (x.empty()) return;
+  // First rows where x fails the dense check, then, once it passes, where it
+  // still exceeds a limit by less than the check's tolerance.
+  bool exact = problem.acceptable(x.data());
+  std::unique_ptr<Problem> view = problem.exchange(x.data(), exact);
+  if (!view) return;  // nothing between the samples to add
   // The best answer so far (verified first, then paper fitness: counted calls).
   std::vector<double> best = out.x;
   double best_f = problem.fitness(best.data());
-  std::unique_ptr<Problem> view;
+  bool best_ok = std::isfinite(best_f) && problem.acceptable(best.data());
   const Problem* current = &problem;
-  int round = 0, points = 0;
+  int round = 0, exact_rounds = 0, points = 0;
   bool passed = false;
   std::string last;
   while (ctx.used() < ctx.budget) {
-    std::unique_ptr<Problem> next = current->exchange(x.data());
+    std::unique_ptr<Problem> next;
+    if (round == 0) {
+      next = std::move(view);
+    } else {
+      exact = exact || passed;
+      next = current->exchange(x.data(), exact);
+    }
     if (!next) break;
     view = std::move(next);
     current = view.get();
     ++round;
+    if (exact) ++exact_rounds;
     points = current->num_constraints() - problem.num_constraints();
     RunContext c = ctx;
     c.x0 = x;
@@ -129,21 +141,29 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     if (o.x.empty()) break;
     x = o.end.empty() ? o.x : o.end;
     last = o.message;
-    const double f = problem.fitness(o.x.data());
-    if (pick_best(problem, {{&best, best_f}, {&o.x, f}}) == 1) {
-      best = o.x;
+    // Where the round's method ended, if verified (a solver may answer with
+    // its start instead: Ipopt when the end is not better in paper fitness).
+    const std::vector<double>& y = !o.end.empty() && problem.acceptable(o.end.data()) ? o.end : o.x;
+    const double f = problem.fitness(y.data());
+    const bool ok = std::isfinite(f) && problem.acceptable(y.data());
+    // An exact round's verified point replaces an earlier verified one even
+    // at a higher fitness: the earlier one exceeded a limit between the
+    // samples (within the check's tolerance), this one was made to keep it.
+    if ((exact && ok && best_ok && y != best) ||
+        pick_best(problem, {{&best, best_f}, {&y, f}}) == 1) {
+      best = y;
       best_f = f;
+      best_ok = ok;
       out.status = o.status;
     }
-    if (problem.acceptable(x.data())) {
-      passed = true;
-      break;
-    }
+    passed = problem.acceptable(x.data());
   }
   if (round == 0) return;
   out.x = best;
   out.message += "; exchange method: " + std::to_string(round) + " round" +
-                 (round > 1 ? "s" : "") + ", " + std::to_string(points) +
+                 (round > 1 ? "s" : "") +
+                 (exact_rounds > 0 ? " (" + std::to_string(exact_rounds) + " for the exact limits)" : "") +
+                 ", " + std::to_string(points) +
                  " constraint rows added at the dense grid's worst points, " +
                  (passed ? "passes the dense check" : "still fails the dense check") +
                  " (last round: " + last + ")";

@@ -145,10 +145,13 @@ class Optimizer {
   virtual void check(const Params& params) const {}
 
  private:
-  // The exchange method after run() (see minimize()): while `out.x` fails the
-  // problem's dense check and the budget lasts, run() again on
-  // problem.exchange(x) from x; `out` gets the best answer of all rounds
-  // (verified first, then paper fitness) and a message saying what was done.
+  // The exchange method after run() (see minimize()): while the budget
+  // lasts, run() again on problem.exchange(x, exact) from the last round's
+  // end x: first until x passes the problem's dense check (exact false), then
+  // until it keeps the limits themselves (exact true). `out` gets the best
+  // answer of all rounds (verified first, then paper fitness, except that a
+  // verified answer of an exact round beats the verified answers before it)
+  // and a message saying what was done.
   void exchange_rounds(const Problem& problem, const RunContext& ctx, Outcome& out) const;
   std::optional<Params> params_;
 };

@@ -104,14 +104,18 @@ class Problem {
   // constraints sample a condition meant to hold everywhere (the trajectory
   // problem: torque and clearance at every instant, sampled at the criteria
   // samples) can be satisfied at its samples and violated between them.
-  // exchange(x) returns this problem with constraint rows added where x is
-  // worst between the samples (and the rows this problem had added before),
-  // or null when there is nothing to add (x is acceptable, the problem has
-  // no such constraints, or its rounds are used up). The returned problem is
+  // exchange(x, exact) returns this problem with constraint rows added where
+  // x is worst between the samples (and the rows this problem had added
+  // before), or null when there is nothing to add (x passes, the problem has
+  // no such constraints, or its rounds are used up). Where x fails
+  // acceptable() (exact false) or, stricter, where it breaks the conditions
+  // themselves by more than a solver's precision (exact true: a point may
+  // pass acceptable(), whose tolerance lets a limit be exceeded slightly,
+  // and still have rows to add). The returned problem is
   // a view: every evaluation of it is counted and logged as one of the
   // problem the first view was made from too, so a run's budget and log see
   // it. Uncounted (a dense scan, like acceptable()). Default: null.
-  virtual std::unique_ptr<Problem> exchange(const double* x) const { return nullptr; }
+  virtual std::unique_ptr<Problem> exchange(const double* x, bool exact) const { return nullptr; }
 
   EvalCounts counts() const {
     return {counts_.fitness.load(), counts_.objective.load(), counts_.gradient.load(),

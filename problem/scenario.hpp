@@ -33,6 +33,12 @@ struct PoseSpec {
 // The relative slack of a deadline (Scenario::max_time) in the dense check:
 // Ipopt meets its constraints to ~1e-8, not exactly.
 inline constexpr double kDeadlineTolerance = 1e-6;
+// The exchange method's torque threshold: it adds a point where |tau| /
+// tau_max exceeds 1 by more than this (or than verification.torque_tolerance
+// if that is smaller), so that its answer's peak ratio is <= 1 to the
+// precision of a constrained solver, not only within the dense check's
+// tolerance (TrajectoryProblem::exchange_points).
+inline constexpr double kExchangeTorqueSlack = 1e-5;
 
 struct Scenario {
   std::string name;

@@ -294,7 +294,7 @@ void TrajectoryProblem::point_rows(const Trajectory<T>& traj, T* out) const {
   }
 }
 
-std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x) const {
+std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x, bool exact) const {
   const Scenario& s = scenario_;
   const int n = layout_.joints;
   const Decoded<double> d = decode(s, layout_, x);
@@ -304,9 +304,10 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x)
   const Trajectory<double> traj = make_trajectory(layout_, d);
   const int N = s.verify_samples_per_segment, S = s.samples_per_segment;
   const int per_sample = constraint_layout().per_sample();
-  // Each row's value on the grid of one segment, g >= 0 failing the dense
-  // check: |tau| / tau_max - (1 + tol) and clearance_tolerance - clearance.
+  // Each row's value on the grid of one segment, g > 0 over its limit:
+  // |tau| / tau_max - (1 + slack) and clearance_tolerance - clearance.
   std::vector<std::vector<double>> g(per_sample, std::vector<double>(N));
+  const double slack = exact ? std::min(s.torque_tolerance, kExchangeTorqueSlack) : s.torque_tolerance;
   std::vector<ConstraintPoint> found;
   auto collect = [&](int segment, int first) {
     std::vector<std::pair<int, int>> hits;  // (grid index, row)
@@ -338,7 +339,7 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x)
       k = 1;  // a via point is the previous segment's last sample
     }
     for (int i = 0; i < n; ++i)
-      g[i][k] = std::abs(st.tau[i]) / s.robot.torque_limits[i] - (1.0 + s.torque_tolerance);
+      g[i][k] = std::abs(st.tau[i]) / s.robot.torque_limits[i] - (1.0 + slack);
     for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int l, double d2) {
       g[n + o * n + l][k] = s.clearance_tolerance - (std::sqrt(d2) - ob.radius);
     });
@@ -348,9 +349,9 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x)
   return found;
 }
 
-std::unique_ptr<Problem> TrajectoryProblem::exchange(const double* x) const {
+std::unique_ptr<Problem> TrajectoryProblem::exchange(const double* x, bool exact) const {
   if (round_ >= scenario_.exchange_rounds) return nullptr;
-  std::vector<ConstraintPoint> found = exchange_points(x);
+  std::vector<ConstraintPoint> found = exchange_points(x, exact);
   if (found.empty()) return nullptr;
   std::vector<ConstraintPoint> points = points_;
   points.insert(points.end(), found.begin(), found.end());

@@ -132,11 +132,14 @@ class TrajectoryProblem final : public Problem {
   // clearance row (obstacle and link), on every segment, each local maximum
   // along the grid of |tau_i| / tau_i,max or of -clearance that fails the
   // dense check (|tau_i| / tau_i,max > 1 + torque_tolerance, clearance <
-  // clearance_tolerance), unless it is a criteria sample (constrained
-  // already) or already added; in grid order, duplicates merged. exchange()
-  // returns null when there is none or after smooth.exchange_rounds views.
-  std::vector<ConstraintPoint> exchange_points(const double* x) const;
-  std::unique_ptr<Problem> exchange(const double* x) const override;
+  // clearance_tolerance) or, `exact`, that exceeds the limit itself
+  // (|tau_i| / tau_i,max > 1 + min(torque_tolerance, kExchangeTorqueSlack):
+  // the dense check's tolerance lets a peak of 1.0009 pass), unless it is a
+  // criteria sample (constrained already) or already added; in grid order,
+  // duplicates merged. exchange() returns null when there is none or after
+  // smooth.exchange_rounds views.
+  std::vector<ConstraintPoint> exchange_points(const double* x, bool exact = false) const;
+  std::unique_ptr<Problem> exchange(const double* x, bool exact) const override;
   // How many exchange() steps made this problem (0: not a view).
   int exchange_round() const { return round_; }
 

@@ -63,7 +63,7 @@ struct Grid {
   std::vector<int> segment, k;
   std::vector<std::vector<double>> excess;  // [sample][row]
 };
-Grid scan(const TrajectoryProblem& p, const double* x) {
+Grid scan(const TrajectoryProblem& p, const double* x, double torque_slack) {
   const Scenario& s = p.scenario();
   const int n = p.layout().joints, N = s.verify_samples_per_segment;
   Grid g;
@@ -75,7 +75,7 @@ Grid scan(const TrajectoryProblem& p, const double* x) {
     g.k.push_back(k);
     std::vector<double> row;
     for (int j = 0; j < n; ++j)
-      row.push_back(std::abs(dense[i].tau[j]) / s.robot.torque_limits[j] - (1 + s.torque_tolerance));
+      row.push_back(std::abs(dense[i].tau[j]) / s.robot.torque_limits[j] - (1 + torque_slack));
     std::vector<Vec2<double>> pts(n);
     forward_kinematics(s.robot, dense[i].q.data(), pts.data());
     for (const Circle& c : s.obstacles) {
@@ -92,15 +92,13 @@ Grid scan(const TrajectoryProblem& p, const double* x) {
 
 }  // namespace
 
-TEST(Exchange, AddedPointsAreTheDenseGridsWorst) {
-  const TrajectoryProblem p(coarse(2000, 10));
-  const std::vector<double>& x = sampled_optimum();
-  const Verification v = p.verify(x.data());
-  ASSERT_FALSE(v.feasible) << "the construction: the sampled optimum must fail the dense check "
-                           << v.peak_torque_ratio << " " << v.min_clearance;
-  const std::vector<ConstraintPoint> pts = p.exchange_points(x.data());
-  ASSERT_FALSE(pts.empty());
-  const Grid g = scan(p, x.data());
+// The points exchange_points(x, exact) adds, against the brute-force scan
+// with the torque threshold 1 + slack; returns how many rows fail.
+int check_added_points(const TrajectoryProblem& p, const std::vector<double>& x, bool exact,
+                       double slack) {
+  const std::vector<ConstraintPoint> pts = p.exchange_points(x.data(), exact);
+  EXPECT_FALSE(pts.empty());
+  const Grid g = scan(p, x.data(), slack);
   const int N = p.scenario().verify_samples_per_segment, S = p.scenario().samples_per_segment;
   const int rows = static_cast<int>(g.excess[0].size());
   std::set<std::pair<int, int>> added;
@@ -145,15 +143,34 @@ TEST(Exchange, AddedPointsAreTheDenseGridsWorst) {
                                           << at << " (excess " << worst << ") not added";
     }
   EXPECT_GT(worst_rows, 0);
-  std::printf("sampled optimum: peak torque ratio %.4f, clearance %.4f m; %zu points added for %d "
-              "failing rows\n",
-              v.peak_torque_ratio, v.min_clearance, pts.size(), worst_rows);
+  std::printf("%s: %zu points added for %d failing rows\n", exact ? "exact" : "dense check",
+              pts.size(), worst_rows);
+  return worst_rows;
+}
+
+TEST(Exchange, AddedPointsAreTheDenseGridsWorst) {
+  const TrajectoryProblem p(coarse(2000, 10));
+  const std::vector<double>& x = sampled_optimum();
+  const Verification v = p.verify(x.data());
+  ASSERT_FALSE(v.feasible) << "the construction: the sampled optimum must fail the dense check "
+                           << v.peak_torque_ratio << " " << v.min_clearance;
+  std::printf("sampled optimum: peak torque ratio %.4f, clearance %.4f m\n", v.peak_torque_ratio,
+              v.min_clearance);
+  const int loose = check_added_points(p, x, false, p.scenario().torque_tolerance);
+  // Exact: where a limit is exceeded by more than a solver's precision, a
+  // superset (this point's peak ratio is within the check's tolerance).
+  const int exact = check_added_points(p, x, true, kExchangeTorqueSlack);
+  EXPECT_GT(exact, loose);
+  const std::vector<ConstraintPoint> a = p.exchange_points(x.data(), false),
+                                     b = p.exchange_points(x.data(), true);
+  for (const ConstraintPoint& c : a)
+    EXPECT_NE(std::find(b.begin(), b.end(), c), b.end()) << c.segment << " " << c.u;
 }
 
 TEST(Exchange, ViewRowsAreTheInstantsTorqueAndClearance) {
   const TrajectoryProblem p(coarse(2000, 10));
   const std::vector<double>& x = sampled_optimum();
-  const std::unique_ptr<Problem> view = p.exchange(x.data());
+  const std::unique_ptr<Problem> view = p.exchange(x.data(), false);
   ASSERT_TRUE(view);
   const auto* tv = dynamic_cast<const TrajectoryProblem*>(view.get());
   ASSERT_TRUE(tv);
@@ -172,7 +189,7 @@ TEST(Exchange, ViewRowsAreTheInstantsTorqueAndClearance) {
   view->smooth(x.data(), &f1, nullptr, c1.data(), nullptr);
   EXPECT_EQ(f0, f1);
   for (int r = 0; r < base; ++r) EXPECT_EQ(c0[r], c1[r]);
-  const Grid g = scan(p, x.data());
+  const Grid g = scan(p, x.data(), p.scenario().torque_tolerance);
   const int N = p.scenario().verify_samples_per_segment;
   const Scenario& s = p.scenario();
   for (size_t j = 0; j < pts.size(); ++j) {
@@ -220,9 +237,9 @@ TEST(Exchange, ViewRowsAreTheInstantsTorqueAndClearance) {
 TEST(Exchange, EveryCallOfAViewIsChargedToItsOwner) {
   const TrajectoryProblem p(coarse(2000, 10));
   const std::vector<double>& x = sampled_optimum();
-  const std::unique_ptr<Problem> view = p.exchange(x.data());
+  const std::unique_ptr<Problem> view = p.exchange(x.data(), false);
   ASSERT_TRUE(view);
-  const std::unique_ptr<Problem> second = view->exchange(x.data());  // nothing new at x
+  const std::unique_ptr<Problem> second = view->exchange(x.data(), false);  // nothing new at x
   EXPECT_FALSE(second);
   EvaluationLog log(100);
   const EvalCounts before = p.counts();
@@ -257,8 +274,13 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   const Verification v = p.verify(r.x.data());
   EXPECT_TRUE(v.feasible) << r.message;
   EXPECT_GE(v.min_clearance, 0.0);
-  EXPECT_LE(v.peak_torque_ratio, 1 + p.scenario().torque_tolerance);
-  EXPECT_NE(r.message.find("exchange method"), std::string::npos) << r.message;
+  // The limits themselves, not only within the dense check's tolerance
+  // (the exact rounds), by a scan of the grid written here.
+  EXPECT_LE(v.peak_torque_ratio, 1 + kExchangeTorqueSlack);
+  const Grid g = scan(p, r.x.data(), kExchangeTorqueSlack);
+  for (const std::vector<double>& row : g.excess)
+    for (double e : row) EXPECT_LE(e, 0.0);
+  EXPECT_NE(r.message.find("for the exact limits"), std::string::npos) << r.message;
   EXPECT_NEAR(r.f, f_sampled, 0.03 * f_sampled) << r.message;
   EXPECT_EQ(r.calls.total(), r.evaluations.fitness + r.evaluations.objective);
   EXPECT_LE(r.calls.total(), o.budget + 50);

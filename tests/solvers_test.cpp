@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "optimizers/smooth_tools.hpp"
+#include "problem/clock.hpp"
 #include "problem/evaluation_log.hpp"
 
 #include "adapters/solvers.hpp"
@@ -481,11 +482,13 @@ TEST(Log, SmoothSolversAreNotChargedForScoring) {
   }
 }
 
-// The CPU stamps (HistoryPoint::cpu_seconds) follow the work: every call of
-// this problem does the same arithmetic, so the run's CPU time when call k
-// returned is k / N of the whole (the oracle), within the map's knots (2 ms
-// of a ~0.3 s run) and the clock's jitter; stamps never decrease and never
-// pass the run's CPU time.
+// The CPU stamps (HistoryPoint::cpu_seconds) follow the work: the oracle is
+// the thread's CPU clock read by the problem itself as each call returns
+// (the run has one thread), so the CPU time between two history points is
+// the clock's between their calls, within the map's knots (2 ms) and the
+// clock's jitter, even on a loaded machine, where the CPU time of equal
+// calls varies by 15% (a ratio of calls to the whole failed there); stamps
+// never decrease and never pass the run's CPU time.
 TEST(Log, CpuStampsFollowTheWork) {
   class Burn : public Problem {
    public:
@@ -494,11 +497,13 @@ TEST(Log, CpuStampsFollowTheWork) {
     const std::vector<double>& lower() const override { return lo_; }
     const std::vector<double>& upper() const override { return hi_; }
     int num_constraints() const override { return 0; }
+    mutable std::vector<double> returned;  // the thread's CPU clock as each call returns
 
    protected:
     double evaluate_fitness(const double* x) const override {
       volatile double acc = 0;
       for (int i = 0; i < 40000; ++i) acc = acc + std::sqrt(i + x[0]);
+      returned.push_back(thread_cpu_seconds());
       return x[0] + 0 * acc;
     }
     void evaluate_smooth(const double* x, double* obj, double* g, double*, double*) const override {
@@ -514,14 +519,21 @@ TEST(Log, CpuStampsFollowTheWork) {
   ASSERT_GT(r.history.size(), 3u);
   ASSERT_GT(r.cpu_time_s, 0.0);
   const long n = r.calls.total();
+  ASSERT_GE(static_cast<long>(p.returned.size()), n);
+  const HistoryPoint& first = r.history.front();
   double last = 0;
   for (const HistoryPoint& h : r.history) {
     EXPECT_GE(h.cpu_seconds, last);
     EXPECT_LE(h.cpu_seconds, r.cpu_time_s + 1e-9);
-    EXPECT_NEAR(h.cpu_seconds / r.cpu_time_s, double(h.evaluations) / n, 0.05)
+    ASSERT_GE(h.evaluations, 1);
+    ASSERT_LE(h.evaluations, n);
+    const double clock = p.returned[h.evaluations - 1] - p.returned[first.evaluations - 1];
+    EXPECT_NEAR(h.cpu_seconds - first.cpu_seconds, clock, 0.003 + 0.01 * r.cpu_time_s)
         << "call " << h.evaluations << " of " << n;
     last = h.cpu_seconds;
   }
+  // And the whole run's CPU time is the clock's over its calls.
+  EXPECT_NEAR(r.cpu_time_s, p.returned[n - 1] - p.returned[0], 0.003 + 0.02 * r.cpu_time_s);
 }
 
 // A chain's history is the whole chain's, numbered from its first call;
