@@ -22,7 +22,11 @@ class Hybrid final : public Optimizer {
         ParamSpec::integer("local_budget", 400, 10, 1'000'000, "calls per SLSQP refinement (at most)"),
         ParamSpec::real("perturbation", 0.1, 1e-6, 1,
                         "basin-hopping step: each gene uniform within +- this share of its range"),
-        ParamSpec::real("polish_share", 0.1, 0, 0.9, "share of the budget kept for Ipopt's polish"),
+        ParamSpec::real("polish_share", 0.1, 0, 0.9,
+                        "share of the budget kept for Ipopt's polish and the exact rounds"),
+        ParamSpec::real("exact_share", 0.02, 0, 0.5,
+                        "share of the budget (within polish_share) for SLSQP's exact rounds if "
+                        "Ipopt's did not fit"),
     };
   }
 
@@ -48,8 +52,10 @@ class Hybrid final : public Optimizer {
       return false;
     };
     auto left = [&] { return budget - ctx.used(); };
-    auto options = [&](const std::vector<double>* x0, long calls, std::uint64_t seed) {
+    auto options = [&](const std::vector<double>* x0, long calls, std::uint64_t seed,
+                       bool exact_limits = false) {
       RunOptions o;
+      o.exact_limits = exact_limits;
       if (x0) o.x0 = *x0;
       o.budget = std::max(1L, calls);
       o.seed = seed;
@@ -99,25 +105,41 @@ class Hybrid final : public Optimizer {
     }
     const double after_hops = best_f;
 
-    // 4. Ipopt's polish of the best.
-    std::string polish_said = "no budget left for Ipopt";
-    if (left() >= 1) {
-      Result r = polish->minimize(problem, options(&best, left(), ctx.seed + 7919 * stream++));
-      // Its verified answer is the run's even at a higher fitness: its
-      // exchange rounds keep the limits between the samples exactly, where
-      // the best SLSQP point may exceed one within the dense check's tolerance.
-      if (std::isfinite(r.f) && problem.acceptable(r.x.data())) {
+    // 4. Ipopt's polish of the best, with the exchange method's exact rounds
+    // (the limits themselves between the samples); 5. if its answer still
+    // exceeds a limit within the dense check's tolerance (its rounds did not
+    // fit: Ipopt's L-BFGS starts again each round), SLSQP's exact rounds
+    // from the best with the last `exact_share` (a few hundred calls).
+    // A verified answer of converged exact rounds is the run's even at a
+    // higher fitness than the point before, which exceeded a limit.
+    const long exact_reserve =
+        ctx.exact_limits ? static_cast<long>(p.real("exact_share") * budget) : 0;
+    auto take_exact = [&](const Result& r) {
+      if (r.status == Status::converged && std::isfinite(r.f) && problem.acceptable(r.x.data())) {
         best = r.x;
         best_f = r.f;
       } else {
         consider(r);
       }
+    };
+    std::string polish_said = "no budget left for Ipopt";
+    out.status = Status::budget_exhausted;
+    if (left() - exact_reserve >= 1) {
+      Result r = polish->minimize(problem, options(&best, left() - exact_reserve,
+                                                   ctx.seed + 7919 * stream++, ctx.exact_limits));
+      take_exact(r);
       out.status = r.status;
       polish_said = "Ipopt: " + r.message;
       r.solver = "ipopt";
       out.stages.push_back(std::move(r));
-    } else {
-      out.status = Status::budget_exhausted;
+    }
+    if (ctx.exact_limits && left() >= 1 && problem.exchange(best.data(), true)) {
+      Result r = local->minimize(problem, options(&best, left(), ctx.seed + 7919 * stream++, true));
+      take_exact(r);
+      if (r.status == Status::converged) out.status = r.status;
+      polish_said += "; SLSQP for the exact limits: " + r.message;
+      r.solver = "nlopt:LD_SLSQP";
+      out.stages.push_back(std::move(r));
     }
     out.x = best;
     out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " niches: f " +

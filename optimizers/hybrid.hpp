@@ -7,13 +7,19 @@
 //     perturb every gene uniformly within +-perturbation of its range, refine
 //     locally, keep the result if it is better (verified first, then paper
 //     fitness), until the budget less the last stage's share is used;
-//  4. Ipopt polishes the best point with what is left (polish_share).
+//  4. Ipopt polishes the best point with what is left (polish_share) but
+//     the last exact_share, with the exchange method's exact rounds
+//     (RunOptions::exact_limits: the limits themselves between the samples,
+//     not only within the dense check's tolerance; the SLSQP runs before
+//     screen without them);
+//  5. if its answer still exceeds a limit (its rounds did not fit), SLSQP's
+//     exact rounds from the best with the rest.
 // Every local run is a counted run on the same problem, with the exchange
 // method for the semi-infinite constraints (Optimizer::minimize). The
-// answer is Ipopt's if verified (its exchange rounds keep the limits between
-// the samples exactly, at a fitness a little above an SLSQP point that
-// exceeds one within the dense check's tolerance), else the best point of
-// all stages (verified first, then paper fitness). Measured against polishing more
+// answer is the exact rounds' if they converged on a verified point (at a
+// fitness a little above the point before, which exceeded a limit within
+// the tolerance), else the best point of all stages (verified first, then
+// paper fitness). Measured against polishing more
 // GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
 #pragma once
 

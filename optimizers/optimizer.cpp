@@ -51,6 +51,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   ctx.seed = o.seed;
   ctx.threads = std::max(1, o.threads);
   ctx.polish_top = std::max(1, o.polish_top);
+  ctx.exact_limits = o.exact_limits;
 
   EvaluationLog log(ctx.budget);
   const EvalCounts before = problem.counts();
@@ -111,6 +112,7 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
   // First rows where x fails the dense check, then, once it passes, where it
   // still exceeds a limit by less than the check's tolerance.
   bool exact = problem.acceptable(x.data());
+  if (exact && !ctx.exact_limits) return;
   std::unique_ptr<Problem> view = problem.exchange(x.data(), exact);
   if (!view) return;  // nothing between the samples to add
   // The best answer so far (verified first, then paper fitness: counted calls).
@@ -127,6 +129,7 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
       next = std::move(view);
     } else {
       exact = exact || passed;
+      if (exact && !ctx.exact_limits) break;
       next = current->exchange(x.data(), exact);
     }
     if (!next) break;
@@ -147,9 +150,11 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     const double f = problem.fitness(y.data());
     const bool ok = std::isfinite(f) && problem.acceptable(y.data());
     // An exact round's verified point replaces an earlier verified one even
-    // at a higher fitness: the earlier one exceeded a limit between the
-    // samples (within the check's tolerance), this one was made to keep it.
-    if ((exact && ok && best_ok && y != best) ||
+    // at a higher fitness if the round's method converged: the earlier one
+    // exceeded a limit between the samples (within the check's tolerance),
+    // this one was made to keep it (a round stopped by the budget may end
+    // anywhere).
+    if ((exact && ok && best_ok && o.status == Status::converged && y != best) ||
         pick_best(problem, {{&best, best_f}, {&y, f}}) == 1) {
       best = y;
       best_f = f;

@@ -59,6 +59,10 @@ struct RunOptions {
   // from each of the first `polish_top` distinct candidates (its budget split
   // evenly between them) and keeps the best result.
   int polish_top = 1;
+  // The exchange method's exact rounds (Optimizer::minimize): off for a
+  // screening run whose answer another solver polishes (the hybrid's SLSQP
+  // runs), where they would spend calls on a precision the polish redoes.
+  bool exact_limits = true;
 };
 
 struct Result {
@@ -102,6 +106,7 @@ struct RunContext {
   std::uint64_t seed = 1;
   int threads = 1;
   int polish_top = 1;
+  bool exact_limits = true;
   std::function<long()> used;
 };
 
@@ -148,10 +153,11 @@ class Optimizer {
   // The exchange method after run() (see minimize()): while the budget
   // lasts, run() again on problem.exchange(x, exact) from the last round's
   // end x: first until x passes the problem's dense check (exact false), then
-  // until it keeps the limits themselves (exact true). `out` gets the best
-  // answer of all rounds (verified first, then paper fitness, except that a
-  // verified answer of an exact round beats the verified answers before it)
-  // and a message saying what was done.
+  // (RunOptions::exact_limits) until it keeps the limits themselves (exact
+  // true). `out` gets the best answer of all rounds (verified first, then
+  // paper fitness, except that the verified answer of an exact round whose
+  // method converged beats the verified answers before it) and a message
+  // saying what was done.
   void exchange_rounds(const Problem& problem, const RunContext& ctx, Outcome& out) const;
   std::optional<Params> params_;
 };

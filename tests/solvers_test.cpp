@@ -407,6 +407,9 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
 // seed. And on paper-obstacle, with no clearance margin, the exchange
 // method's verified optimum: within 0.1% of the paper fitness of the best
 // basin on the 99 samples (17.068, which grazes the obstacle between them).
+// On both, the torque limits hold between the samples to the exchange
+// method's precision (its exact rounds), not only within the dense check's
+// tolerance (1e-3).
 TEST(Hybrid, ReachesTheBestKnownBasins) {
   const std::map<std::string, double> best = {{"paper-free", 11.813}, {"paper-obstacle", 17.068}};
   for (const auto& [scenario, reference] : best) {
@@ -419,6 +422,7 @@ TEST(Hybrid, ReachesTheBestKnownBasins) {
       const Result r = run_spec(default_registry(), "hybrid", p, o);
       const Verification v = p.verify(r.x.data());
       EXPECT_TRUE(v.feasible) << scenario << " seed " << seed << ": " << r.message;
+      EXPECT_LE(v.peak_torque_ratio, 1 + kExchangeTorqueSlack) << scenario << ": " << r.message;
       EXPECT_LE(r.f, reference * 1.001) << scenario << " seed " << seed << ": " << r.message;
       EXPECT_GE(r.f, reference * 0.999) << "better than the best known: check the oracle";
       EXPECT_LE(r.calls.total(), 19000 + 50);
