@@ -548,11 +548,12 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
 // The shipped references of armplan-v1 re-check on load (every point
 // re-evaluated and verified by load_references) and are what the issue's
 // independent model says for the paper: 11.813 free; with the obstacle at
-// least the 99-sample optimum 17.068 (the verified point keeps its margin).
+// least the 99-sample optimum 17.068 (the verified point keeps the limits
+// between the samples too, a little above it). Every instance has one.
 TEST(References, ShippedFileOfTheSuite) {
   const References refs =
       load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json");
-  EXPECT_GE(refs.size(), 81u);
+  EXPECT_EQ(refs.size(), 82u);
   for (const auto& [id, r] : refs) {
     EXPECT_TRUE(armplan::is_suite_instance(id)) << id;
     EXPECT_TRUE(std::isfinite(r.fitness)) << id;
