@@ -144,11 +144,14 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     if (o.x.empty()) break;
     x = o.end.empty() ? o.x : o.end;
     last = o.message;
-    // Where the round's method ended, if verified (a solver may answer with
-    // its start instead: Ipopt when the end is not better in paper fitness).
-    const std::vector<double>& y = !o.end.empty() && problem.acceptable(o.end.data()) ? o.end : o.x;
+    passed = problem.acceptable(x.data());  // one dense scan of the end a round
+    // The round's answer: where its method ended, if verified (a solver may
+    // answer with its start instead: Ipopt when the end is not better in
+    // paper fitness), else what it answered.
+    const bool at_end = passed || o.end.empty();
+    const std::vector<double>& y = at_end ? x : o.x;
     const double f = problem.fitness(y.data());
-    const bool ok = std::isfinite(f) && problem.acceptable(y.data());
+    const bool ok = std::isfinite(f) && (at_end ? passed : problem.acceptable(y.data()));
     // An exact round's verified point replaces an earlier verified one even
     // at a higher fitness if the round's method converged: the earlier one
     // exceeded a limit between the samples (within the check's tolerance),
@@ -161,7 +164,6 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
       best_ok = ok;
       out.status = o.status;
     }
-    passed = problem.acceptable(x.data());
   }
   if (round == 0) return;
   out.x = best;

@@ -290,4 +290,14 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   const TrajectoryProblem off(coarse(2000, 0));
   const Result r0 = run_spec(default_registry(), "ipopt", off, o);
   EXPECT_EQ(r0.message.find("exchange method"), std::string::npos);
+
+  // Without the exact rounds (RunOptions::exact_limits, the hybrid's
+  // screening runs): the rounds stop once the dense check passes.
+  RunOptions screen = o;
+  screen.exact_limits = false;
+  const Result rs = run_spec(default_registry(), "ipopt", p, screen);
+  EXPECT_TRUE(p.verify(rs.x.data()).feasible) << rs.message;
+  EXPECT_NE(rs.message.find("passes the dense check"), std::string::npos) << rs.message;
+  EXPECT_EQ(rs.message.find("for the exact limits"), std::string::npos) << rs.message;
+  EXPECT_LT(rs.calls.total(), r.calls.total());
 }
