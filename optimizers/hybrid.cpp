@@ -24,6 +24,12 @@ class Hybrid final : public Optimizer {
                         "basin-hopping step: each gene uniform within +- this share of its range"),
         ParamSpec::real("polish_share", 0.1, 0, 0.9,
                         "share of the budget kept for Ipopt's polish and the exact rounds"),
+        ParamSpec::integer("share_rows", 1, 0, 1,
+                           "1: each SLSQP run and the polish start with the exchange rows the "
+                           "runs before them added (0: each from the plain problem)"),
+        ParamSpec::real("row_within", 0.02, 0, 1e6,
+                        "a shared row is kept while its value (ratio^2 - 1 for torque, 1 - d^2/r^2 "
+                        "for clearance) is >= -this at the best point or the last answer"),
         ParamSpec::real("exact_share", 0.02, 0, 0.5,
                         "share of the budget (within polish_share) for SLSQP's exact rounds if "
                         "Ipopt's did not fit"),
@@ -52,6 +58,25 @@ class Hybrid final : public Optimizer {
       return false;
     };
     auto left = [&] { return budget - ctx.used(); };
+    // The exchange rows found so far (share_rows): the local runs are made
+    // on this view of the problem, so a run starts with the points between
+    // the samples where earlier runs' optima broke a limit.
+    const bool share = p.integer("share_rows") == 1;
+    std::shared_ptr<const Problem> rows;
+    auto on = [&]() -> const Problem& { return rows ? *rows : problem; };
+    // After each run (and its `consider`): the rows of the views so far that
+    // are near their limits at the best point or at the run's answer (the
+    // rest dropped: each point costs as much as a sample in every call).
+    const double within = p.real("row_within");
+    auto keep_rows = [&](Result& r) {
+      if (share) {
+        std::vector<const Problem*> from;
+        if (rows) from.push_back(rows.get());
+        if (r.view) from.push_back(r.view.get());
+        if (!from.empty()) rows = problem.with_rows_of(from, {best.data(), r.x.data()}, within);
+      }
+      r.view.reset();  // it refers to `rows` as it was
+    };
     auto options = [&](const std::vector<double>* x0, long calls, std::uint64_t seed,
                        bool exact_limits = false) {
       RunOptions o;
@@ -80,10 +105,11 @@ class Hybrid final : public Optimizer {
     std::uint64_t stream = 1;
     for (const std::vector<double>& x0 : starts) {
       if (left() - reserve < 1) break;
-      const Result r = local->minimize(
-          problem, options(&x0, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+      Result r = local->minimize(
+          on(), options(&x0, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
       ++refined;
       consider(r);
+      keep_rows(r);
       out.candidates.push_back(r.x);
     }
     const double after_niches = best_f;
@@ -98,10 +124,11 @@ class Hybrid final : public Optimizer {
         const double lo = problem.lower()[i], hi = problem.upper()[i];
         y[i] = std::clamp(y[i] + step * (hi - lo) * rng.uniform(-1.0, 1.0), lo, hi);
       }
-      const Result r = local->minimize(
-          problem, options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+      Result r = local->minimize(
+          on(), options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
       ++hops;
       if (consider(r)) ++accepted;
+      keep_rows(r);
     }
     const double after_hops = best_f;
 
@@ -125,17 +152,19 @@ class Hybrid final : public Optimizer {
     std::string polish_said = "no budget left for Ipopt";
     out.status = Status::budget_exhausted;
     if (left() - exact_reserve >= 1) {
-      Result r = polish->minimize(problem, options(&best, left() - exact_reserve,
-                                                   ctx.seed + 7919 * stream++, ctx.exact_limits));
+      Result r = polish->minimize(on(), options(&best, left() - exact_reserve,
+                                                ctx.seed + 7919 * stream++, ctx.exact_limits));
       take_exact(r);
+      keep_rows(r);
       out.status = r.status;
       polish_said = "Ipopt: " + r.message;
       r.solver = "ipopt";
       out.stages.push_back(std::move(r));
     }
     if (ctx.exact_limits && left() >= 1 && problem.exchange(best.data(), true)) {
-      Result r = local->minimize(problem, options(&best, left(), ctx.seed + 7919 * stream++, true));
+      Result r = local->minimize(on(), options(&best, left(), ctx.seed + 7919 * stream++, true));
       take_exact(r);
+      keep_rows(r);
       if (r.status == Status::converged) out.status = r.status;
       polish_said += "; SLSQP for the exact limits: " + r.message;
       r.solver = "nlopt:LD_SLSQP";
@@ -146,6 +175,10 @@ class Hybrid final : public Optimizer {
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops, " +
                   std::to_string(accepted) + " accepted: f " + std::to_string(after_hops) + "; " +
                   polish_said;
+    if (share)
+      out.message += "; " +
+                     std::to_string(rows ? rows->num_constraints() - problem.num_constraints() : 0) +
+                     " exchange rows shared between the runs";
     return out;
   }
 

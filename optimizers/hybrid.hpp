@@ -15,7 +15,9 @@
 //  5. if its answer still exceeds a limit (its rounds did not fit), SLSQP's
 //     exact rounds from the best with the rest.
 // Every local run is a counted run on the same problem, with the exchange
-// method for the semi-infinite constraints (Optimizer::minimize). The
+// method for the semi-infinite constraints (Optimizer::minimize); with
+// share_rows (default 1) on a view with every exchange row the runs before
+// it added (Problem::with_rows_of of their Result::view). The
 // answer is the exact rounds' if they converged on a verified point (at a
 // fitness a little above the point before, which exceeded a limit within
 // the tolerance), else the best point of all stages (verified first, then

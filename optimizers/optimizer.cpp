@@ -85,6 +85,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   r.message = std::move(out.message);
   r.candidates = std::move(out.candidates);
   r.stages = std::move(out.stages);
+  r.view = std::move(out.view);
   r.evaluations = problem.counts() - before;
   r.calls = log.counts();
   r.history = log.history();
@@ -166,6 +167,7 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     }
   }
   if (round == 0) return;
+  out.view = std::move(view);
   out.x = best;
   out.message += "; exchange method: " + std::to_string(round) + " round" +
                  (round > 1 ? "s" : "") +

@@ -82,6 +82,11 @@ struct Result {
   // refinement.
   std::vector<std::vector<double>> candidates;
   std::vector<Result> stages;  // for a chained run: one result per stage
+  // The exchange method's last view (its rows added between the samples,
+  // Problem::exchange), null if the run made none: for a later run on
+  // problem.with_rows_of (the hybrid shares its runs' rows). It is charged
+  // to the problem the run was given: use it only while that lives.
+  std::shared_ptr<const Problem> view;
 };
 
 // What a solver's run() hands back; minimize() makes the Result of it.
@@ -95,6 +100,7 @@ struct Outcome {
   std::string message;
   std::vector<std::vector<double>> candidates;
   std::vector<Result> stages;
+  std::shared_ptr<const Problem> view;  // Result::view
 };
 
 // What a solver's run() is given: the checked options and the number of

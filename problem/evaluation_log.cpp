@@ -151,12 +151,18 @@ std::vector<HistoryPoint> EvaluationLog::history() const {
   return out;
 }
 
-LogScope::LogScope(const Problem& problem, EvaluationLog& log) : problem_(problem), log_(log) {
+LogScope::LogScope(const Problem& problem, EvaluationLog& log)
+    : problem_(problem), log_(log), previous_(problem.log_.load()) {
   log.problem_ = &problem;
-  log.parent_ = problem.log_.load();
+  log.parent_ = previous_;
+  // A view's first log nests in its owner's (a run on an exchange view
+  // within a run on the problem: the hybrid's): the outer run's time then
+  // leaves out this log's measurement too.
+  for (const Problem* q = problem.charge_; q && !log.parent_; q = q->charge_)
+    log.parent_ = q->log_.load();
   problem.log_.store(&log);
 }
 
-LogScope::~LogScope() { problem_.log_.store(log_.parent_); }
+LogScope::~LogScope() { problem_.log_.store(previous_); }
 
 }  // namespace armplan

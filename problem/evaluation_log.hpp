@@ -147,6 +147,7 @@ class LogScope {
  private:
   const Problem& problem_;
   EvaluationLog& log_;
+  EvaluationLog* previous_;  // the problem's log before (restored)
 };
 
 }  // namespace armplan

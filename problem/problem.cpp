@@ -33,12 +33,17 @@ Score sanitized(Score s) {
 // Reserving and putting go through the log's private interface.
 class LogAccess {
  public:
-  // Every log observing `log`'s problem (log and its parents) and, for a
-  // view, every log observing its owner (`owner_log` and its parents).
-  static Reservation reserve(EvaluationLog* log, EvaluationLog* owner_log, long n) {
+  // Every log observing the call: `problem`'s (its log and that log's
+  // parents) and, for a view, those observing the problems it is charged to
+  // (Problem::charge_to, up the chain), each once (a run on a view nested
+  // in a run on its owner: the view's log has the owner's as its parent).
+  static Reservation reserve(const Problem& problem, long n) {
     Reservation r;
-    for (EvaluationLog* first : {log, owner_log})
-      for (EvaluationLog* l = first; l; l = l->parent_) {
+    for (const Problem* q = &problem; q; q = q->charge_)
+      for (EvaluationLog* l = q->log_.load(); l; l = l->parent_) {
+        if (std::any_of(r.logs.begin(), r.logs.begin() + r.depth,
+                        [l](const auto& e) { return e.first == l; }))
+          break;
         if (r.depth == kMaxDepth) throw std::logic_error("evaluation logs nested too deep");
         r.logs[r.depth++] = {l, l->reserve(n)};
       }
@@ -60,7 +65,7 @@ class LogAccess {
 
 void Problem::count(long fitness, long objective, long gradient, long constraints,
                     long jacobian) const {
-  for (const Problem* p = this; p; p = p == this ? charge_ : nullptr) {
+  for (const Problem* p = this; p; p = p->charge_) {
     if (fitness) p->counts_.fitness.fetch_add(fitness, std::memory_order_relaxed);
     if (objective) p->counts_.objective.fetch_add(objective, std::memory_order_relaxed);
     if (gradient) p->counts_.gradient.fetch_add(gradient, std::memory_order_relaxed);
@@ -83,10 +88,8 @@ double Problem::evaluate_penalized(const double* x, Score* score) const {
 
 double Problem::fitness(const double* x) const {
   count(1, 0, 0, 0, 0);
-  EvaluationLog* log = log_.load();
-  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
-  if (!log && !owner_log) return evaluate_score(x).fitness;
-  const Reservation r = LogAccess::reserve(log, owner_log, 1);
+  const Reservation r = LogAccess::reserve(*this, 1);
+  if (r.depth == 0) return evaluate_score(x).fitness;
   const Score s = sanitized(evaluate_score(x));
   LogAccess::put(r, 0, CallKind::fitness, s, nullptr);
   return s.fitness;
@@ -94,14 +97,10 @@ double Problem::fitness(const double* x) const {
 
 double Problem::penalized_fitness(const double* x, double* fitness) const {
   count(1, 0, 0, 0, 0);
-  EvaluationLog* log = log_.load();
-  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
-  if (owner_log && !log) log = owner_log, owner_log = nullptr;
-  Reservation r;
-  if (log) r = LogAccess::reserve(log, owner_log, 1);
+  const Reservation r = LogAccess::reserve(*this, 1);
   Score s;
   const double p = evaluate_penalized(x, &s);
-  if (log) LogAccess::put(r, 0, CallKind::penalized, sanitized(s), nullptr);
+  if (r.depth > 0) LogAccess::put(r, 0, CallKind::penalized, sanitized(s), nullptr);
   if (fitness) *fitness = s.fitness;
   return p;
 }
@@ -116,11 +115,8 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
   std::vector<double> f(xs.size());
   if (count == 0) return f;
   this->count(count, 0, 0, 0, 0);
-  EvaluationLog* log = log_.load();
-  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
-  if (owner_log && !log) log = owner_log, owner_log = nullptr;
-  Reservation r;
-  if (log) r = LogAccess::reserve(log, owner_log, count);
+  const Reservation r = LogAccess::reserve(*this, count);
+  const bool log = r.depth > 0;
   auto one = [&](long i) {
     const Score s = sanitized(evaluate_score(xs[i].data()));
     if (log) LogAccess::put(r, i, CallKind::fitness, s, nullptr);
@@ -153,11 +149,8 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
 void Problem::smooth(const double* x, double* objective, double* gradient, double* constraints,
                      double* jacobian) const {
   count(0, 1, gradient ? 1 : 0, constraints ? 1 : 0, jacobian ? 1 : 0);
-  EvaluationLog* log = log_.load();
-  EvaluationLog* owner_log = charge_ ? charge_->log_.load() : nullptr;
-  if (owner_log && !log) log = owner_log, owner_log = nullptr;
-  if (log) {
-    const Reservation r = LogAccess::reserve(log, owner_log, 1);
+  const Reservation r = LogAccess::reserve(*this, 1);
+  if (r.depth > 0) {
     const CallKind kind =
         gradient || jacobian ? CallKind::smooth_derivatives : CallKind::smooth_value;
     LogAccess::put(r, 0, kind, Score{}, LogAccess::point(x, dimension()));

@@ -116,6 +116,20 @@ class Problem {
   // problem the first view was made from too, so a run's budget and log see
   // it. Uncounted (a dense scan, like acceptable()). Default: null.
   virtual std::unique_ptr<Problem> exchange(const double* x, bool exact) const { return nullptr; }
+  // The rows the views `from` added (each made by exchange() from this
+  // problem or from a view of it) on one fresh view of this problem: the
+  // union of their points, its exchange rounds counted from 0 again; with
+  // `near` points, only the points where some row is within `within` of its
+  // limit (value >= -within) at one of them (the exchange method's drop of
+  // inactive rows: without it the rows of many runs pile up, each point as
+  // dear as a sample). For a run that shares what earlier runs found between
+  // the samples (the hybrid's screening runs). Uncounted. Null when no point
+  // is left beyond this problem's own. Default: null.
+  virtual std::unique_ptr<Problem> with_rows_of(const std::vector<const Problem*>& from,
+                                                const std::vector<const double*>& near,
+                                                double within) const {
+    return nullptr;
+  }
 
   EvalCounts counts() const {
     return {counts_.fitness.load(), counts_.objective.load(), counts_.gradient.load(),
@@ -135,20 +149,24 @@ class Problem {
   virtual void evaluate_smooth(const double* x, double* objective, double* gradient,
                                double* constraints, double* jacobian) const = 0;
   // Makes this problem a view of `owner` (exchange()): its evaluations are
-  // counted and logged as `owner`'s too. Set before any evaluation.
+  // counted and logged as `owner`'s too (and, if `owner` is a view, as its
+  // owner's: up the chain). Set before any evaluation.
   void charge_to(const Problem& owner) { charge_ = &owner; }
-  // The problem evaluations are charged to: the owner of a view, else this.
-  const Problem& owner() const { return charge_ ? *charge_ : *this; }
+  // The problem a view is charged to directly (null: not a view).
+  const Problem* charged() const { return charge_; }
+  // The end of the chain: the problem that is no view, of which this is one.
+  const Problem& owner() const { return charge_ ? charge_->owner() : *this; }
 
  private:
   friend class EvaluationLog;
   friend class LogScope;
+  friend class LogAccess;
   friend Score uncounted_score(const Problem& problem, const double* x);
   struct Atomic {
     std::atomic<long> fitness{0}, objective{0}, gradient{0}, constraints{0}, jacobian{0};
   };
   mutable Atomic counts_;
-  const Problem* charge_ = nullptr;  // a view's owner (charge_to)
+  const Problem* charge_ = nullptr;  // what a view is charged to (charge_to)
   // Adds to the counters of this problem and of its owner.
   void count(long fitness, long objective, long gradient, long constraints, long jacobian) const;
   // The innermost log observing this problem (nested logs chain to their

@@ -269,14 +269,15 @@ int TrajectoryProblem::num_constraints() const {
 }
 
 TrajectoryProblem::TrajectoryProblem(const TrajectoryProblem& base,
-                                     std::vector<ConstraintPoint> points)
+                                     std::vector<ConstraintPoint> points, int round,
+                                     const Problem& charge)
     : scenario_(base.scenario_),
       layout_(base.layout_),
       lower_(base.lower_),
       upper_(base.upper_),
       points_(std::move(points)),
-      round_(base.round_ + 1) {
-  charge_to(base.owner());
+      round_(round) {
+  charge_to(charge);
 }
 
 template <typename T>
@@ -355,7 +356,49 @@ std::unique_ptr<Problem> TrajectoryProblem::exchange(const double* x, bool exact
   if (found.empty()) return nullptr;
   std::vector<ConstraintPoint> points = points_;
   points.insert(points.end(), found.begin(), found.end());
-  return std::unique_ptr<Problem>(new TrajectoryProblem(*this, std::move(points)));
+  // The rounds' views are charged to the problem the rounds started from
+  // (this problem or a with_rows_of view), which a run observes.
+  const Problem& start = round_ == 0 ? static_cast<const Problem&>(*this) : *charged();
+  return std::unique_ptr<Problem>(
+      new TrajectoryProblem(*this, std::move(points), round_ + 1, start));
+}
+
+std::unique_ptr<Problem> TrajectoryProblem::with_rows_of(const std::vector<const Problem*>& from,
+                                                        const std::vector<const double*>& near,
+                                                        double within) const {
+  std::vector<ConstraintPoint> points;
+  for (const Problem* p : from) {
+    const auto* view = dynamic_cast<const TrajectoryProblem*>(p);
+    if (!view || &view->owner() != &owner())
+      throw std::logic_error("with_rows_of: a view of another problem");
+    for (const ConstraintPoint& pt : view->points_)
+      if (std::find(points_.begin(), points_.end(), pt) == points_.end() &&
+          std::find(points.begin(), points.end(), pt) == points.end())
+        points.push_back(pt);
+  }
+  if (!near.empty() && !points.empty()) {
+    // The rows of the candidate points at each of `near` (uncounted).
+    // (A view of the plain problem with only the candidates: their rows
+    // follow the samples' and the reach row.)
+    const TrajectoryProblem probe(*this, points, 0, owner());
+    const int first = probe.constraint_layout().size(), per = probe.constraint_layout().per_sample();
+    std::vector<double> c(probe.num_constraints());
+    std::vector<char> keep(points.size(), 0);
+    for (const double* x : near) {
+      double f;
+      probe.smooth_value<double>(x, &f, c.data());
+      for (size_t j = 0; j < points.size(); ++j)
+        for (int r = 0; r < per; ++r)
+          if (c[first + j * per + r] >= -within) keep[j] = 1;
+    }
+    std::vector<ConstraintPoint> kept;
+    for (size_t j = 0; j < points.size(); ++j)
+      if (keep[j]) kept.push_back(points[j]);
+    points = std::move(kept);
+  }
+  if (points.empty()) return nullptr;
+  points.insert(points.begin(), points_.begin(), points_.end());
+  return std::unique_ptr<Problem>(new TrajectoryProblem(*this, std::move(points), 0, owner()));
 }
 
 const char* to_string(ConstraintLayout::Block b) {

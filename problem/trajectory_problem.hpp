@@ -140,6 +140,9 @@ class TrajectoryProblem final : public Problem {
   // smooth.exchange_rounds views.
   std::vector<ConstraintPoint> exchange_points(const double* x, bool exact = false) const;
   std::unique_ptr<Problem> exchange(const double* x, bool exact) const override;
+  std::unique_ptr<Problem> with_rows_of(const std::vector<const Problem*>& from,
+                                        const std::vector<const double*>& near,
+                                        double within) const override;
   // How many exchange() steps made this problem (0: not a view).
   int exchange_round() const { return round_; }
 
@@ -195,8 +198,10 @@ class TrajectoryProblem final : public Problem {
   void smooth_tangents(simd::Arch arch, const double* x, const std::vector<double>& positions,
                        double* gradient, double* jacobian) const;
 
-  // A view of `base` with constraint rows at `points` (exchange()).
-  TrajectoryProblem(const TrajectoryProblem& base, std::vector<ConstraintPoint> points);
+  // A view of `base` with constraint rows at `points`, made by exchange
+  // round `round` (with_rows_of: 0), charged to `charge`.
+  TrajectoryProblem(const TrajectoryProblem& base, std::vector<ConstraintPoint> points, int round,
+                    const Problem& charge);
   // The added points' rows (in the order of num_constraints()) at their
   // instants of `traj`: torque, then clearance rows, as for a sample.
   template <typename T>

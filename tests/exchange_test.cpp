@@ -301,3 +301,105 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   EXPECT_EQ(rs.message.find("for the exact limits"), std::string::npos) << rs.message;
   EXPECT_LT(rs.calls.total(), r.calls.total());
 }
+
+// Sharing rows between runs (Problem::with_rows_of, the hybrid): the view
+// made of other views has the union of their points, its rounds start at 0
+// again, its rows are those views' rows at the same instants, and a run on
+// it nested in a run on the problem (its exchange rounds included) is
+// counted once by every log and counter: the nested run's, the outer run's
+// and the problem's.
+TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
+  const TrajectoryProblem p(coarse(2000, 10));
+  const std::vector<double>& x = sampled_optimum();
+  const std::unique_ptr<Problem> loose = p.exchange(x.data(), false), exact = p.exchange(x.data(), true);
+  ASSERT_TRUE(loose && exact);
+  const std::unique_ptr<Problem> both = p.with_rows_of({loose.get(), exact.get()}, {}, 0);
+  ASSERT_TRUE(both);
+  const auto* tb = dynamic_cast<const TrajectoryProblem*>(both.get());
+  ASSERT_TRUE(tb);
+  EXPECT_EQ(tb->exchange_round(), 0);
+  std::vector<ConstraintPoint> a = p.exchange_points(x.data(), false), b = p.exchange_points(x.data(), true);
+  auto key = [](const ConstraintPoint& c) { return std::make_pair(c.segment, c.u); };
+  std::set<std::pair<int, double>> want, got;
+  for (const auto& c : a) want.insert(key(c));
+  for (const auto& c : b) want.insert(key(c));
+  for (const auto& c : tb->added_points()) got.insert(key(c));
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(tb->added_points().size(), want.size());  // no point twice
+  const int base = p.num_constraints(), per = p.constraint_layout().per_sample();
+  ASSERT_EQ(both->num_constraints(), base + static_cast<int>(want.size()) * per);
+  // Its rows are the exact view's rows at the same instants.
+  const auto* te = dynamic_cast<const TrajectoryProblem*>(exact.get());
+  double f;
+  std::vector<double> cb(both->num_constraints()), ce(exact->num_constraints());
+  both->smooth(x.data(), &f, nullptr, cb.data(), nullptr);
+  exact->smooth(x.data(), &f, nullptr, ce.data(), nullptr);
+  for (size_t j = 0; j < tb->added_points().size(); ++j) {
+    const auto& pts = te->added_points();
+    const size_t i = std::find(pts.begin(), pts.end(), tb->added_points()[j]) - pts.begin();
+    ASSERT_LT(i, pts.size());  // the exact points contain the loose ones
+    for (int r = 0; r < per; ++r) EXPECT_EQ(cb[base + j * per + r], ce[base + i * per + r]);
+  }
+  EXPECT_FALSE(both->with_rows_of({loose.get()}, {}, 0));  // nothing new
+  EXPECT_FALSE(p.with_rows_of({}, {}, 0));
+  const TrajectoryProblem other(coarse(2000, 10));
+  EXPECT_THROW(other.with_rows_of({loose.get()}, {}, 0), std::logic_error);
+  // A run on the loose rows from x, nested in a log on p: the exact rounds
+  // add the rest (views of `shared`, charged to it and so to p).
+  const std::unique_ptr<Problem> shared = p.with_rows_of({loose.get()}, {}, 0);
+  ASSERT_TRUE(shared);
+  EvaluationLog outer(10000);
+  const EvalCounts p0 = p.counts(), s0 = shared->counts();
+  Result r1, r2;
+  {
+    LogScope scope(p, outer);
+    RunOptions o;
+    o.x0 = x;
+    o.budget = 600;
+    r1 = run_spec(default_registry(), "nlopt:LD_SLSQP", *shared, o);
+    r2 = run_spec(default_registry(), "nlopt:LD_SLSQP", *shared, o);
+  }
+  EXPECT_NE(r1.message.find("for the exact limits"), std::string::npos) << r1.message;
+  ASSERT_TRUE(r1.view);
+  const auto* tv = dynamic_cast<const TrajectoryProblem*>(r1.view.get());
+  ASSERT_TRUE(tv);
+  for (const ConstraintPoint& c : dynamic_cast<const TrajectoryProblem&>(*shared).added_points())
+    EXPECT_NE(std::find(tv->added_points().begin(), tv->added_points().end(), c),
+              tv->added_points().end());
+  EXPECT_LE(r1.calls.total(), 600 + 50);
+  const EvalCounts dp = p.counts() - p0, ds = shared->counts() - s0;
+  EXPECT_EQ(dp, ds);
+  EXPECT_EQ(dp, r1.evaluations + r2.evaluations);
+  EXPECT_EQ(outer.size(), r1.calls.total() + r2.calls.total());
+  EXPECT_EQ(outer.size(), dp.fitness + dp.objective);
+  // (Its own calls below are counted too: after the counts' checks.)
+  // Dropping the inactive rows: with the run's answer as the near point, a
+  // point of its view is kept iff one of its rows (the view's own values
+  // there) is >= -within.
+  {
+    const auto& pts = tv->added_points();
+    std::vector<double> cv(r1.view->num_constraints());
+    double fv;
+    r1.view->smooth(r1.x.data(), &fv, nullptr, cv.data(), nullptr);
+    size_t some = 0;
+    for (double within : {0.0, 1e-3, 0.05, 0.5, 1e3}) {
+      const std::unique_ptr<Problem> near = p.with_rows_of({r1.view.get()}, {r1.x.data()}, within);
+      std::set<std::pair<int, double>> expect, kept;
+      for (size_t i = 0; i < pts.size(); ++i) {
+        bool active = false;
+        for (int r = 0; r < per; ++r) active = active || cv[base + i * per + r] >= -within;
+        if (active) expect.insert(key(pts[i]));
+      }
+      if (near)
+        for (const auto& c : dynamic_cast<const TrajectoryProblem&>(*near).added_points())
+          kept.insert(key(c));
+      EXPECT_EQ(kept, expect) << within;
+      EXPECT_EQ(!near, expect.empty()) << within;
+      if (!expect.empty() && expect.size() < pts.size()) ++some;
+      if (within == 1e3) EXPECT_EQ(kept.size(), pts.size());  // every row is >= -1e3
+    }
+    EXPECT_GT(some, 0u) << "no threshold between none and all of " << pts.size() << " points";
+  }
+  std::printf("shared rows: %zu points, the run from x: %s\n", tb->added_points().size(),
+              r1.message.c_str());
+}
