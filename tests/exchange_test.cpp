@@ -396,7 +396,9 @@ TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
       EXPECT_EQ(kept, expect) << within;
       EXPECT_EQ(!near, expect.empty()) << within;
       if (!expect.empty() && expect.size() < pts.size()) ++some;
-      if (within == 1e3) EXPECT_EQ(kept.size(), pts.size());  // every row is >= -1e3
+      if (within == 1e3) {
+        EXPECT_EQ(kept.size(), pts.size());  // every row is >= -1e3
+      }
     }
     EXPECT_GT(some, 0u) << "no threshold between none and all of " << pts.size() << " points";
   }
