@@ -372,6 +372,9 @@ TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
   EXPECT_EQ(dp, r1.evaluations + r2.evaluations);
   EXPECT_EQ(outer.size(), r1.calls.total() + r2.calls.total());
   EXPECT_EQ(outer.size(), dp.fitness + dp.objective);
+  // The nested runs' logs nest in the outer one (LogScope on a view): their
+  // scoring is measurement the outer run's time leaves out.
+  EXPECT_GT(outer.measurement_seconds(), 0.0);
   // (Its own calls below are counted too: after the counts' checks.)
   // Dropping the inactive rows: with the run's answer as the near point, a
   // point of its view is kept iff one of its rows (the view's own values
