@@ -16,7 +16,12 @@ class Hybrid final : public Optimizer {
   ThreadSafety thread_safety() const override { return ThreadSafety::none; }  // Ipopt
   std::vector<ParamSpec> parameters() const override {
     return {
-        ParamSpec::real("global_share", 0.5, 0.01, 0.99, "share of the budget for the GA"),
+        ParamSpec::real("global_share", 0.3, 0.01, 0.99, "share of the budget for the GA"),
+        ParamSpec::real("cmaes_share", 0.2, 0, 0.9,
+                        "share of the budget for a CMA-ES run (pagmo's, after the GA, from its own "
+                        "random population) whose champion SLSQP refines first; 0: none"),
+        ParamSpec::integer("cmaes_population", 20, 5, 100000,
+                           "CMA-ES's first population (doubled at each restart)"),
         ParamSpec::integer("starts", 16, 1, 1000,
                            "GA archive candidates (distinct niches, best first) refined by SLSQP"),
         ParamSpec::integer("local_budget", 400, 10, 1'000'000, "calls per SLSQP refinement (at most)"),
@@ -36,9 +41,18 @@ class Hybrid final : public Optimizer {
     };
   }
 
+  // The defaults too, before any run (a build without pagmo).
+  void check_problem(const Problem&) const override { check(params()); }
+
  protected:
+  void check(const Params& p) const override {
+    if (p.real("cmaes_share") > 0 && !registry_.contains("pagmo:cmaes"))
+      throw InputError("solver 'hybrid': cmaes_share " + std::to_string(p.real("cmaes_share")) +
+                       " needs pagmo:cmaes, which this build lacks (set cmaes_share=0)");
+  }
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     const Params p = params();
+    check(p);
     const long budget = ctx.budget;
     const long reserve = static_cast<long>(p.real("polish_share") * budget);
     const long local_budget = p.integer("local_budget");
@@ -95,10 +109,44 @@ class Hybrid final : public Optimizer {
     std::vector<std::vector<double>> starts = g.candidates;
     if (starts.empty()) starts.push_back(g.x);
     starts.resize(std::min<size_t>(starts.size(), p.integer("starts")));
-    const std::string ga_said = "GA " + std::to_string(g.evaluations.fitness) + " calls, f " +
-                                std::to_string(g.f);
+    std::string ga_said = "GA " + std::to_string(g.evaluations.fitness) + " calls, f " +
+                          std::to_string(g.f);
     g.solver = "ga";
     out.stages.push_back(std::move(g));
+
+    // 1b. CMA-ES, a second global search of another kind from its own
+    // populations, restarted with a doubled population each time it stops
+    // before its share is used (IPOP-CMA-ES, Auger and Hansen 2005): the
+    // restarts' champions, best first, are the first points SLSQP refines
+    // (other basins than the GA's niches).
+    const long cmaes_budget =
+        std::min(static_cast<long>(p.real("cmaes_share") * budget), left() - reserve);
+    if (cmaes_budget > 0) {
+      const long start_calls = ctx.used();
+      std::vector<std::pair<double, std::vector<double>>> champions;
+      long population = p.integer("cmaes_population");
+      int restarts = 0;
+      while (cmaes_budget - (ctx.used() - start_calls) >= 10 * population) {
+        std::unique_ptr<Optimizer> cmaes = registry_.create("pagmo:cmaes");
+        cmaes->configure({{"population", std::to_string(population)}});
+        Result c = cmaes->minimize(
+            problem, options(nullptr, cmaes_budget - (ctx.used() - start_calls),
+                             ctx.seed + 104729 * (restarts + 1)));
+        consider(c);
+        champions.emplace_back(c.f, c.x);
+        ++restarts;
+        population *= 2;
+        c.solver = "pagmo:cmaes";
+        out.stages.push_back(std::move(c));
+      }
+      std::stable_sort(champions.begin(), champions.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (size_t i = 0; i < champions.size(); ++i)
+        starts.insert(starts.begin() + static_cast<long>(i), champions[i].second);
+      ga_said += "; CMA-ES " + std::to_string(ctx.used() - start_calls) + " calls in " +
+                 std::to_string(restarts) + " runs, f " +
+                 std::to_string(champions.empty() ? INFINITY : champions.front().first);
+    }
 
     // 2. SLSQP from each niche.
     int refined = 0;
@@ -171,7 +219,7 @@ class Hybrid final : public Optimizer {
       out.stages.push_back(std::move(r));
     }
     out.x = best;
-    out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " niches: f " +
+    out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops, " +
                   std::to_string(accepted) + " accepted: f " + std::to_string(after_hops) + "; " +
                   polish_said;
@@ -190,8 +238,9 @@ class Hybrid final : public Optimizer {
 
 void register_hybrid(Registry& registry) {
   registry.add("hybrid",
-               "the flagship hybrid: the GA, SLSQP from its archive's niches, monotonic basin "
-               "hopping with SLSQP, Ipopt's polish (optimizers/hybrid.hpp)",
+               "the flagship hybrid: the GA and CMA-ES, SLSQP from their champions and the GA "
+               "archive's niches, monotonic basin hopping with SLSQP, Ipopt's polish "
+               "(optimizers/hybrid.hpp)",
                {"hybrid"}, [&registry](const std::string&) { return std::make_unique<Hybrid>(registry); });
 }
 

@@ -1,8 +1,13 @@
 // "hybrid": the flagship hybrid of a global search and local refinement, made
 // to find the best basin on every seed rather than the GA's nearest one:
-//  1. the paper's GA on a share of the budget (global_share);
-//  2. a cheap local method (NLopt's SLSQP on the smooth form) from each of the
-//     GA archive's first `starts` distinct candidates (their niches);
+//  1. the paper's GA on a share of the budget (global_share, 0.3), then
+//     pagmo's CMA-ES on another (cmaes_share, 0.2) from its own random
+//     population, restarted with a doubled population whenever it stops
+//     while ten generations still fit (IPOP-CMA-ES): a second global search
+//     of another kind, which reaches basins the GA's crossover does not;
+//  2. a cheap local method (NLopt's SLSQP on the smooth form) from each
+//     CMA-ES run's champion (best first), then from each of the GA
+//     archive's first `starts` distinct candidates (their niches);
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
 //     perturb every gene uniformly within +-perturbation of its range, refine
 //     locally, keep the result if it is better (verified first, then paper

@@ -16,6 +16,7 @@
 
 #include "adapters/solvers.hpp"
 #include "optimizers/chain.hpp"
+#include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
 using namespace armplan;
@@ -435,6 +436,70 @@ TEST(Hybrid, ReachesTheBestKnownBasins) {
       }
     }
   }
+}
+
+// The hybrid's CMA-ES stage (IPOP-CMA-ES): after the GA's share, pagmo's
+// CMA-ES from its own random population, restarted with a doubled population
+// while ten generations of it fit in what is left of its share; the best
+// champion is the first point SLSQP refines. Oracles: the shares of the
+// budget; each CMA-ES run reproduced by pagmo:cmaes
+// alone with the population, budget and seed the rule gives it; the first
+// refinement reproduced by SLSQP alone from that champion.
+TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
+  // payload/x3/3, where the first CMA-ES run stops (its ftol) before the
+  // half of the budget given to it here.
+  const TrajectoryProblem p(suite_instance("payload/x3/3"));
+  const long budget = 19000, ga_budget = 3800, cmaes_budget = 9500;
+  RunOptions o;
+  o.seed = 2;
+  o.budget = budget;
+  std::unique_ptr<Optimizer> hybrid = default_registry().create("hybrid");
+  hybrid->configure({{"global_share", "0.2"}, {"cmaes_share", "0.5"}});
+  const Result r = hybrid->minimize(p, o);
+  ASSERT_GE(r.stages.size(), 3u);
+  EXPECT_EQ(r.stages[0].solver, "ga");
+  EXPECT_EQ(r.stages[0].calls.total(), ga_budget);
+
+  long spent = 0, population = 20;
+  size_t stage = 1;
+  std::vector<double> champion;
+  double champion_f = INFINITY;
+  while (cmaes_budget - spent >= 10 * population) {
+    ASSERT_LT(stage, r.stages.size());
+    const Result& c = r.stages[stage];
+    EXPECT_EQ(c.solver, "pagmo:cmaes");
+    std::unique_ptr<Optimizer> alone = default_registry().create("pagmo:cmaes");
+    alone->configure({{"population", std::to_string(population)}});
+    RunOptions co;
+    co.budget = cmaes_budget - spent;
+    co.seed = o.seed + 104729 * stage;
+    const Result a = alone->minimize(p, co);
+    EXPECT_EQ(c.x, a.x) << "run " << stage;
+    EXPECT_EQ(c.calls.total(), a.calls.total()) << "run " << stage;
+    EXPECT_NE(c.message.find("population " + std::to_string(population)), std::string::npos)
+        << c.message;
+    if (a.f < champion_f) {
+      champion_f = a.f;
+      champion = a.x;
+    }
+    spent += a.calls.total();
+    population *= 2;
+    ++stage;
+  }
+  EXPECT_GE(stage, 3u) << "at least one restart (CMA-ES stops early on this problem)";
+  EXPECT_LE(spent, cmaes_budget);
+  ASSERT_LT(stage, r.stages.size());
+  EXPECT_NE(r.stages[stage].solver, "pagmo:cmaes") << "no run beyond the rule";
+
+  RunOptions so;
+  so.x0 = champion;
+  so.exact_limits = false;  // the hybrid's screening runs (its polish has them)
+  so.budget = 400;  // local_budget: less than the budget left after the reserve
+  so.seed = o.seed + 7919;
+  const Result first = default_registry().create("nlopt:LD_SLSQP")->minimize(p, so);
+  ASSERT_FALSE(r.candidates.empty());
+  EXPECT_EQ(r.candidates[0], first.x);
+  EXPECT_LE(r.calls.total(), budget + 50);
 }
 
 // A verified point beats an unverified one whatever their fitness; among
