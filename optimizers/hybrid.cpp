@@ -27,6 +27,12 @@ class Hybrid final : public Optimizer {
         ParamSpec::integer("local_budget", 400, 10, 1'000'000, "calls per SLSQP refinement (at most)"),
         ParamSpec::real("perturbation", 0.1, 1e-6, 1,
                         "basin-hopping step: each gene uniform within +- this share of its range"),
+        ParamSpec::real("far_perturbation", 0, 0, 1,
+                        "the step of a hop after `far_after` rejected hops in a row; 0: none "
+                        "(bench/README.md: 0.5 helped the payload and arms families, cost the "
+                        "obstacle ones)"),
+        ParamSpec::integer("far_after", 4, 1, 1000000,
+                           "rejected hops in a row before one far hop"),
         ParamSpec::real("polish_share", 0.1, 0, 0.9,
                         "share of the budget kept for Ipopt's polish and the exact rounds"),
         ParamSpec::integer("share_rows", 1, 0, 1,
@@ -164,9 +170,12 @@ class Hybrid final : public Optimizer {
 
     // 3. Monotonic basin hopping from the best.
     Rng rng(ctx.seed * 0x9E3779B97F4A7C15ULL + 17);
-    const double step = p.real("perturbation");
-    int hops = 0, accepted = 0;
+    HopSchedule schedule(p.real("perturbation"), p.real("far_perturbation"),
+                         p.integer("far_after"));
+    int hops = 0, accepted = 0, far = 0;
     while (left() - reserve >= std::min(local_budget, 50L)) {
+      const double step = schedule.step();
+      far += schedule.far_next();
       std::vector<double> y = best;
       for (int i = 0; i < dim; ++i) {
         const double lo = problem.lower()[i], hi = problem.upper()[i];
@@ -175,7 +184,9 @@ class Hybrid final : public Optimizer {
       Result r = local->minimize(
           on(), options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
       ++hops;
-      if (consider(r)) ++accepted;
+      const bool better = consider(r);
+      accepted += better;
+      schedule.record(better);
       keep_rows(r);
     }
     const double after_hops = best_f;
@@ -220,7 +231,7 @@ class Hybrid final : public Optimizer {
     }
     out.x = best;
     out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
-                  std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops, " +
+                  std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" + std::to_string(far) + " far), " +
                   std::to_string(accepted) + " accepted: f " + std::to_string(after_hops) + "; " +
                   polish_said;
     if (share)

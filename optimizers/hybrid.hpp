@@ -9,9 +9,11 @@
 //     CMA-ES run's champion (best first), then from each of the GA
 //     archive's first `starts` distinct candidates (their niches);
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
-//     perturb every gene uniformly within +-perturbation of its range, refine
-//     locally, keep the result if it is better (verified first, then paper
-//     fitness), until the budget less the last stage's share is used;
+//     perturb every gene uniformly within +-perturbation of its range (or,
+//     if far_perturbation > 0, default 0, +-far_perturbation after far_after
+//     rejected hops in a row: HopSchedule), refine locally, keep the result if it is better
+//     (verified first, then paper fitness), until the budget less the last
+//     stage's share is used;
 //  4. Ipopt polishes the best point with what is left (polish_share) but
 //     the last exact_share, with the exchange method's exact rounds
 //     (RunOptions::exact_limits: the limits themselves between the samples,
@@ -33,6 +35,24 @@
 #include "optimizers/registry.hpp"
 
 namespace armplan {
+
+// The basin hops' step (a share of each gene's range): `near` for each hop,
+// but `far` for one hop after `far_after` hops in a row were rejected (the
+// best has stayed in its basin that long), after which the count starts
+// again; far <= 0: always near.
+class HopSchedule {
+ public:
+  HopSchedule(double near, double far, long far_after)
+      : near_(near), far_(far), far_after_(far_after) {}
+  bool far_next() const { return far_ > 0 && rejected_ >= far_after_; }
+  double step() const { return far_next() ? far_ : near_; }
+  // After the hop made with step(): whether it was accepted.
+  void record(bool accepted) { rejected_ = accepted || far_next() ? 0 : rejected_ + 1; }
+
+ private:
+  double near_, far_;
+  long far_after_, rejected_ = 0;
+};
 
 // Registers "hybrid" on `registry`, whose "ga", "nlopt:LD_SLSQP" and
 // "ipopt" entries it runs (register those first).

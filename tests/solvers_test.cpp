@@ -16,6 +16,7 @@
 
 #include "adapters/solvers.hpp"
 #include "optimizers/chain.hpp"
+#include "optimizers/hybrid.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
@@ -500,6 +501,33 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
   ASSERT_FALSE(r.candidates.empty());
   EXPECT_EQ(r.candidates[0], first.x);
   EXPECT_LE(r.calls.total(), budget + 50);
+}
+
+// The basin hops' schedule against a hand-written sequence: near steps,
+// one far step after `far_after` rejections in a row, the count reset by an
+// accepted hop or by the far hop; far 0: always near.
+TEST(Hybrid, HopScheduleTakesOneFarHopAfterEnoughRejections) {
+  HopSchedule s(0.1, 0.5, 3);
+  // accepted?  r r a r r r [far] r r r [far] a ...
+  const std::vector<bool> accepted = {false, false, true,  false, false, false,
+                                      false, false, false, false, false, true};
+  const std::vector<double> expected = {0.1, 0.1, 0.1, 0.1, 0.1, 0.1,
+                                        0.5, 0.1, 0.1, 0.1, 0.5, 0.1};
+  for (size_t i = 0; i < accepted.size(); ++i) {
+    EXPECT_EQ(s.step(), expected[i]) << "hop " << i;
+    EXPECT_EQ(s.far_next(), expected[i] == 0.5) << "hop " << i;
+    s.record(accepted[i]);
+  }
+  HopSchedule accepted_far(0.1, 0.5, 1);
+  accepted_far.record(false);
+  EXPECT_EQ(accepted_far.step(), 0.5);
+  accepted_far.record(true);  // the far hop accepted
+  EXPECT_EQ(accepted_far.step(), 0.1);
+  HopSchedule never(0.1, 0, 1);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(never.step(), 0.1);
+    never.record(false);
+  }
 }
 
 // A verified point beats an unverified one whatever their fitness; among
