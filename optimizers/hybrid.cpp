@@ -18,8 +18,9 @@ class Hybrid final : public Optimizer {
     return {
         ParamSpec::real("global_share", 0.3, 0.01, 0.99, "share of the budget for the GA"),
         ParamSpec::real("cmaes_share", 0.2, 0, 0.9,
-                        "share of the budget for a CMA-ES run (pagmo's, after the GA, from its own "
-                        "random population) whose champion SLSQP refines first; 0: none"),
+                        "share of the budget for pagmo's CMA-ES after the GA, from its own random "
+                        "population, restarted with a doubled one while ten generations fit; "
+                        "SLSQP refines its champions first; 0: none"),
         ParamSpec::integer("cmaes_population", 20, 5, 100000,
                            "CMA-ES's first population (doubled at each restart)"),
         ParamSpec::integer("starts", 16, 1, 1000,
@@ -231,9 +232,9 @@ class Hybrid final : public Optimizer {
     }
     out.x = best;
     out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
-                  std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" + std::to_string(far) + " far), " +
-                  std::to_string(accepted) + " accepted: f " + std::to_string(after_hops) + "; " +
-                  polish_said;
+                  std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" +
+                  std::to_string(far) + " far), " + std::to_string(accepted) + " accepted: f " +
+                  std::to_string(after_hops) + "; " + polish_said;
     if (share)
       out.message += "; " +
                      std::to_string(rows ? rows->num_constraints() - problem.num_constraints() : 0) +

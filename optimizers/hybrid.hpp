@@ -11,9 +11,9 @@
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
 //     perturb every gene uniformly within +-perturbation of its range (or,
 //     if far_perturbation > 0, default 0, +-far_perturbation after far_after
-//     rejected hops in a row: HopSchedule), refine locally, keep the result if it is better
-//     (verified first, then paper fitness), until the budget less the last
-//     stage's share is used;
+//     rejected hops in a row: HopSchedule), refine locally, keep the result
+//     if it is better (verified first, then paper fitness), until the budget
+//     less the last stage's share is used;
 //  4. Ipopt polishes the best point with what is left (polish_share) but
 //     the last exact_share, with the exchange method's exact rounds
 //     (RunOptions::exact_limits: the limits themselves between the samples,
