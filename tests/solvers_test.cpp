@@ -447,12 +447,13 @@ TEST(Hybrid, ReachesTheBestKnownBasins) {
 // alone with the population, budget and seed the rule gives it; the first
 // refinement reproduced by SLSQP alone from that champion.
 TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
-  // payload/x3/3, where the first CMA-ES run stops (its ftol) before the
-  // half of the budget given to it here.
+  // payload/x3/3, seed 5, where the first CMA-ES run stops (its ftol)
+  // before the half of the budget given to it here and the restart's
+  // champion is the better one (so the order of the starts is tested).
   const TrajectoryProblem p(suite_instance("payload/x3/3"));
   const long budget = 19000, ga_budget = 3800, cmaes_budget = 9500;
   RunOptions o;
-  o.seed = 2;
+  o.seed = 5;
   o.budget = budget;
   std::unique_ptr<Optimizer> hybrid = default_registry().create("hybrid");
   hybrid->configure({{"global_share", "0.2"}, {"cmaes_share", "0.5"}});
@@ -462,7 +463,7 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
   EXPECT_EQ(r.stages[0].calls.total(), ga_budget);
 
   long spent = 0, population = 20;
-  size_t stage = 1;
+  size_t stage = 1, champion_stage = 0;
   std::vector<double> champion;
   double champion_f = INFINITY;
   while (cmaes_budget - spent >= 10 * population) {
@@ -482,12 +483,14 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
     if (a.f < champion_f) {
       champion_f = a.f;
       champion = a.x;
+      champion_stage = stage;
     }
     spent += a.calls.total();
     population *= 2;
     ++stage;
   }
   EXPECT_GE(stage, 3u) << "at least one restart (CMA-ES stops early on this problem)";
+  EXPECT_GT(champion_stage, 1u) << "the best champion is a restart's (not the first in order)";
   EXPECT_LE(spent, cmaes_budget);
   ASSERT_LT(stage, r.stages.size());
   EXPECT_NE(r.stages[stage].solver, "pagmo:cmaes") << "no run beyond the rule";
