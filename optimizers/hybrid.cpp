@@ -26,12 +26,17 @@ class Hybrid final : public Optimizer {
         ParamSpec::integer("starts", 16, 1, 1000,
                            "GA archive candidates (distinct niches, best first) refined by SLSQP"),
         ParamSpec::integer("local_budget", 400, 10, 1'000'000, "calls per SLSQP refinement (at most)"),
+        ParamSpec::integer("reset_genes", 3, 0, 1000000,
+                           "basin hop: this many genes, drawn at random, redrawn uniformly in "
+                           "their ranges, the others kept (the GA's mutation); 0: every gene "
+                           "perturbed by `perturbation` instead"),
         ParamSpec::real("perturbation", 0.1, 1e-6, 1,
-                        "basin-hopping step: each gene uniform within +- this share of its range"),
+                        "if reset_genes=0, the basin-hopping step: each gene uniform within +- "
+                        "this share of its range"),
         ParamSpec::real("far_perturbation", 0, 0, 1,
-                        "the step of a hop after `far_after` rejected hops in a row; 0: none "
-                        "(bench/README.md: 0.5 helped the payload and arms families, cost the "
-                        "obstacle ones)"),
+                        "if reset_genes=0, the step of a hop after `far_after` rejected hops in a "
+                        "row; 0: none (bench/README.md: 0.5 helped the payload and arms families, "
+                        "cost the obstacle ones)"),
         ParamSpec::integer("far_after", 4, 1, 1000000,
                            "rejected hops in a row before one far hop"),
         ParamSpec::real("polish_share", 0.1, 0, 0.9,
@@ -173,14 +178,19 @@ class Hybrid final : public Optimizer {
     Rng rng(ctx.seed * 0x9E3779B97F4A7C15ULL + 17);
     HopSchedule schedule(p.real("perturbation"), p.real("far_perturbation"),
                          p.integer("far_after"));
+    const long reset_genes = p.integer("reset_genes");
     int hops = 0, accepted = 0, far = 0;
     while (left() - reserve >= std::min(local_budget, 50L)) {
-      const double step = schedule.step();
-      far += schedule.far_next();
       std::vector<double> y = best;
-      for (int i = 0; i < dim; ++i) {
-        const double lo = problem.lower()[i], hi = problem.upper()[i];
-        y[i] = std::clamp(y[i] + step * (hi - lo) * rng.uniform(-1.0, 1.0), lo, hi);
+      if (reset_genes > 0) {
+        y = reset_hop(std::move(y), problem.lower(), problem.upper(), reset_genes, rng);
+      } else {
+        const double step = schedule.step();
+        far += schedule.far_next();
+        for (int i = 0; i < dim; ++i) {
+          const double lo = problem.lower()[i], hi = problem.upper()[i];
+          y[i] = std::clamp(y[i] + step * (hi - lo) * rng.uniform(-1.0, 1.0), lo, hi);
+        }
       }
       Result r = local->minimize(
           on(), options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
@@ -233,7 +243,9 @@ class Hybrid final : public Optimizer {
     out.x = best;
     out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" +
-                  std::to_string(far) + " far), " + std::to_string(accepted) + " accepted: f " +
+                  (reset_genes > 0 ? std::to_string(reset_genes) + " genes redrawn each"
+                                   : std::to_string(far) + " far") +
+                  "), " + std::to_string(accepted) + " accepted: f " +
                   std::to_string(after_hops) + "; " + polish_said;
     if (share)
       out.message += "; " +
@@ -247,6 +259,19 @@ class Hybrid final : public Optimizer {
 };
 
 }  // namespace
+
+std::vector<double> reset_hop(std::vector<double> x, const std::vector<double>& lower,
+                              const std::vector<double>& upper, long genes, Rng& rng) {
+  const long n = static_cast<long>(x.size());
+  genes = std::min(genes, n);
+  std::vector<long> order(n);
+  for (long i = 0; i < n; ++i) order[i] = i;
+  for (long k = 0; k < genes; ++k) {  // a partial Fisher-Yates shuffle
+    std::swap(order[k], order[k + static_cast<long>(rng.below(n - k))]);
+    x[order[k]] = rng.uniform(lower[order[k]], upper[order[k]]);
+  }
+  return x;
+}
 
 void register_hybrid(Registry& registry) {
   registry.add("hybrid",

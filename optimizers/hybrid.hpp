@@ -9,11 +9,14 @@
 //     CMA-ES run's champion (best first), then from each of the GA
 //     archive's first `starts` distinct candidates (their niches);
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
-//     perturb every gene uniformly within +-perturbation of its range (or,
-//     if far_perturbation > 0, default 0, +-far_perturbation after far_after
-//     rejected hops in a row: HopSchedule), refine locally, keep the result
-//     if it is better (verified first, then paper fitness), until the budget
-//     less the last stage's share is used;
+//     redraw `reset_genes` (3) genes, chosen at random, uniformly in their
+//     ranges and keep the others (reset_hop: the GA's mutation, a jump to
+//     another basin along a few coordinates; with reset_genes=0 instead
+//     every gene perturbed within +-perturbation of its range, or, if
+//     far_perturbation > 0, +-far_perturbation after far_after rejected hops
+//     in a row: HopSchedule), refine locally, keep the result if it is
+//     better (verified first, then paper fitness), until the budget less
+//     the last stage's share is used;
 //  4. Ipopt polishes the best point with what is left (polish_share) but
 //     the last exact_share, with the exchange method's exact rounds
 //     (RunOptions::exact_limits: the limits themselves between the samples,
@@ -32,7 +35,10 @@
 // GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
 #pragma once
 
+#include <vector>
+
 #include "optimizers/registry.hpp"
+#include "problem/rng.hpp"
 
 namespace armplan {
 
@@ -53,6 +59,11 @@ class HopSchedule {
   double near_, far_;
   long far_after_, rejected_ = 0;
 };
+
+// A reset hop: `genes` of x's genes (all if more), drawn without
+// replacement, each redrawn uniformly in [lower, upper); the others kept.
+std::vector<double> reset_hop(std::vector<double> x, const std::vector<double>& lower,
+                              const std::vector<double>& upper, long genes, Rng& rng);
 
 // Registers "hybrid" on `registry`, whose "ga", "nlopt:LD_SLSQP" and
 // "ipopt" entries it runs (register those first).

@@ -533,6 +533,67 @@ TEST(Hybrid, HopScheduleTakesOneFarHopAfterEnoughRejections) {
   }
 }
 
+// The default basin hop (reset_hop): exactly `genes` genes redrawn, each
+// gene as often as any other (genes/n of the hops, a binomial count within
+// 4 sigma), every pair of genes as often as any other (without
+// replacement: genes (genes - 1) / (n (n - 1))), the redrawn values uniform
+// on their own ranges (the mean, the variance (hi - lo)^2 / 12 and the
+// quartiles of the uniform law, each within 4 standard errors), the other
+// genes kept bit for bit.
+TEST(Hybrid, ResetHopRedrawsAFewGenesUniformly) {
+  const std::vector<double> lower = {-3, -3, -3, -1, -0.8, -0.8, -0.8, 0.1, 0.1},
+                            upper = {3, 3, 3, 1, 0.8, 0.8, 0.8, 8, 8};
+  std::vector<double> x(9);
+  for (int i = 0; i < 9; ++i) x[i] = lower[i] + (upper[i] - lower[i]) * (i + 1) / 11.0;
+  const int n = 9, genes = 3, draws = 40000;
+  Rng rng(12345);
+  std::vector<int> chosen(n, 0);
+  std::vector<std::vector<int>> pairs(n, std::vector<int>(n, 0));
+  std::vector<double> sum(n, 0), sum2(n, 0);
+  std::vector<int> below_quarter(n, 0), below_half(n, 0);
+  for (int d = 0; d < draws; ++d) {
+    const std::vector<double> y = reset_hop(x, lower, upper, genes, rng);
+    ASSERT_EQ(y.size(), x.size());
+    std::vector<int> changed;
+    for (int i = 0; i < n; ++i) {
+      ASSERT_GE(y[i], lower[i]);
+      ASSERT_LT(y[i], upper[i]);
+      if (y[i] != x[i]) {
+        changed.push_back(i);
+        const double u = (y[i] - lower[i]) / (upper[i] - lower[i]);
+        sum[i] += u;
+        sum2[i] += u * u;
+        below_quarter[i] += u < 0.25;
+        below_half[i] += u < 0.5;
+      }
+    }
+    ASSERT_EQ(changed.size(), size_t(genes)) << "draw " << d;
+    for (int i : changed) {
+      ++chosen[i];
+      for (int j : changed)
+        if (j > i) ++pairs[i][j];
+    }
+  }
+  const auto within = [](double count, double trials, double p) {
+    return std::abs(count - trials * p) <= 4 * std::sqrt(trials * p * (1 - p));
+  };
+  const double p_pair = double(genes * (genes - 1)) / (n * (n - 1));
+  for (int i = 0; i < n; ++i) {
+    EXPECT_TRUE(within(chosen[i], draws, double(genes) / n)) << "gene " << i << ": " << chosen[i];
+    for (int j = i + 1; j < n; ++j)
+      EXPECT_TRUE(within(pairs[i][j], draws, p_pair)) << i << "," << j << ": " << pairs[i][j];
+    const double m = chosen[i], mean = sum[i] / m, var = sum2[i] / m - mean * mean;
+    EXPECT_NEAR(mean, 0.5, 4 * std::sqrt(1.0 / 12 / m)) << "gene " << i;
+    EXPECT_NEAR(var, 1.0 / 12, 4 * std::sqrt((1.0 / 80 - 1.0 / 144) / m)) << "gene " << i;
+    EXPECT_TRUE(within(below_quarter[i], m, 0.25)) << "gene " << i;
+    EXPECT_TRUE(within(below_half[i], m, 0.5)) << "gene " << i;
+  }
+  // More genes than the vector has: all redrawn; none: the point itself.
+  const std::vector<double> all = reset_hop(x, lower, upper, 50, rng);
+  for (int i = 0; i < n; ++i) EXPECT_NE(all[i], x[i]) << "gene " << i;
+  EXPECT_EQ(reset_hop(x, lower, upper, 0, rng), x);
+}
+
 // A verified point beats an unverified one whatever their fitness; among
 // equals the lower fitness wins.
 TEST(PickBest, VerifiedFirstThenFitness) {
