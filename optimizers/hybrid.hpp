@@ -10,9 +10,10 @@
 //     archive's first `starts` distinct candidates (their niches);
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
 //     redraw `reset_genes` (3) genes, chosen at random, uniformly in their
-//     ranges and keep the others (reset_hop: the GA's mutation, a jump to
-//     another basin along a few coordinates; with reset_genes=0 instead
-//     every gene perturbed within +-perturbation of its range, or, if
+//     ranges and keep the others (reset_hop: the GA's mutation on 3
+//     genes; the better basins the near hops missed differ from the
+//     reached ones in a few genes by much of their ranges, bench/README.md;
+//     with reset_genes=0 instead every gene perturbed within +-perturbation of its range, or, if
 //     far_perturbation > 0, +-far_perturbation after far_after rejected hops
 //     in a row: HopSchedule), refine locally, keep the result if it is
 //     better (verified first, then paper fitness), until the budget less
