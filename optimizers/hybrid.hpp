@@ -13,9 +13,9 @@
 //     ranges and keep the others (reset_hop: the GA's mutation on 3
 //     genes; the better basins the near hops missed differ from the
 //     reached ones in a few genes by much of their ranges, bench/README.md;
-//     with reset_genes=0 instead every gene perturbed within +-perturbation of its range, or, if
-//     far_perturbation > 0, +-far_perturbation after far_after rejected hops
-//     in a row: HopSchedule), refine locally, keep the result if it is
+//     with reset_genes=0 instead every gene perturbed within +-perturbation
+//     of its range, or, if far_perturbation > 0, +-far_perturbation after
+//     far_after rejected hops in a row: HopSchedule), refine locally, keep the result if it is
 //     better (verified first, then paper fitness), until the budget less
 //     the last stage's share is used;
 //  4. Ipopt polishes the best point with what is left (polish_share) but
