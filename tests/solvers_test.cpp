@@ -15,6 +15,7 @@
 #include "problem/evaluation_log.hpp"
 
 #include "adapters/solvers.hpp"
+#include "bench/references.hpp"
 #include "optimizers/chain.hpp"
 #include "optimizers/hybrid.hpp"
 #include "problem/suite.hpp"
@@ -592,6 +593,34 @@ TEST(Hybrid, ResetHopRedrawsAFewGenesUniformly) {
   const std::vector<double> all = reset_hop(x, lower, upper, 50, rng);
   for (int i = 0; i < n; ++i) EXPECT_NE(all[i], x[i]) << "gene " << i;
   EXPECT_EQ(reset_hop(x, lower, upper, 0, rng), x);
+}
+
+// The reset hops in the hybrid: on payload/x3/3, seed 1, every niche and
+// CMA-ES run ends in the basin at 23.35 (+33% over the suite's reference,
+// 17.59, an independent record: the best verified run of all suite
+// benches); the near hops (reset_genes=0) stay there, the default's hops
+// that redraw 3 genes reach the reference's basin. Both verified.
+TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
+  const double reference =
+      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
+          .at("payload/x3/3")
+          .fitness;
+  const TrajectoryProblem p(suite_instance("payload/x3/3"));
+  RunOptions o;
+  o.seed = 1;
+  o.threads = 1;
+  std::unique_ptr<Optimizer> reset = default_registry().create("hybrid"),
+                             near = default_registry().create("hybrid");
+  near->configure({{"reset_genes", "0"}});
+  const Result r = reset->minimize(p, o), n = near->minimize(p, o);
+  EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.message;
+  EXPECT_TRUE(p.verify(n.x.data()).feasible) << n.message;
+  EXPECT_NE(r.message.find("3 genes redrawn each"), std::string::npos) << r.message;
+  EXPECT_LE(r.f, reference * 1.01) << r.message;
+  EXPECT_GE(r.f, reference * 0.999) << "better than the reference: check the oracle";
+  EXPECT_GT(n.f, reference * 1.2) << "the near hops now reach it too: the test no longer "
+                                     "tells the hops apart; "
+                                  << n.message;
 }
 
 // A verified point beats an unverified one whatever their fitness; among
