@@ -1,6 +1,6 @@
 // The smooth form's derivatives (TrajectoryProblem::evaluate_smooth's
 // gradient and constraint Jacobian) by the chain rule written out, along one
-// chunk of kWidth gene directions at a time. Internal to problem/: the caller
+// chunk of gene directions at a time. Internal to problem/: the caller
 // (trajectory_problem.cpp) differentiates the trajectory's coefficients by
 // Jets and hands this kernel plain arrays; the kernel does the per-sample
 // work (polynomials, kinematics, dynamics, objective and constraint rows).
@@ -15,18 +15,25 @@
 
 namespace armplan::tangents {
 
-inline constexpr int kWidth = 9;  // = kJetWidth (scalar.hpp)
+// The chunk widths the kernel is compiled for: a chunk's cost is its lanes,
+// so a problem of up to 24 genes takes one chunk of the narrowest width that
+// holds it (9: the case study's 9 genes; 16: 10 to 16; 24: 17 to 24) and a
+// larger one chunks of 24. width_for(dim) is that choice.
+inline constexpr int kWidths[] = {9, 16, 24};
+inline constexpr int kMaxWidth = 24;
+inline constexpr int width_for(int dim) { return dim <= 9 ? 9 : dim <= 16 ? 16 : 24; }
 
 struct Input {
   int joints = 0, segments = 0, per_segment = 0;
   int dim = 0, c0 = 0, width = 0;  // this chunk: genes c0 .. c0 + width - 1
+  int stride = 9;                  // the chunk's width: one of kWidths, >= width
   bool dynamics = false;           // the Jacobian's rows too (else the gradient only)
   // Every sample's joint end points, [sample][joint][x, y], as the value
   // code computed them (TrajectoryProblem::smooth_value).
   const double* positions = nullptr;
   // The trajectory: [segment][joint][6] coefficients, [segment][joint][5]
   // derivative products (Trajectory::derivatives), [segment] durations;
-  // their tangents [segment][joint][6][kWidth] and [segment][kWidth].
+  // their tangents [segment][joint][6][stride] and [segment][stride].
   const double* coefficients = nullptr;
   const double* derivatives = nullptr;
   const double* durations = nullptr;
@@ -43,7 +50,7 @@ struct Input {
   const double* weights = nullptr;  // the scenario's 4 weights
 };
 
-// gradient: kWidth entries (the objective's derivatives along the chunk's
+// gradient: stride entries (the objective's derivatives along the chunk's
 // directions; the time genes' weight included); jacobian: row-major
 // rows x dim, columns c0 .. c0 + width - 1 of every torque and clearance row
 // written (the reach row is the caller's).

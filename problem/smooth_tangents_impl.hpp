@@ -2,7 +2,15 @@
 // (baseline), smooth_tangents_avx2.cpp and smooth_tangents_avx512.cpp, each
 // compiled with its instruction set's flags and -ffp-contract=off.
 //
-// Each first defines ARMPLAN_TANGENTS_TU, the namespace of its copy: an
+// Each defines ARMPLAN_TANGENTS_TU, the namespace of its copy, and
+// ARMPLAN_TANGENTS_UNROLL, then includes this file; each includes it twice,
+// in two namespaces: passes of 9 and 16 directions by GCC's own vectorized
+// loops (UNROLL 0), passes of 24 with every lane loop unrolled first (UNROLL
+// 1: #pragma GCC unroll; GCC left loops of 3 AVX-512 or 6 AVX2 registers
+// rolled, 24% (AVX-512) and 42% (AVX2) slower than unrolled on
+// via/m3-free/1, while unrolling the 9-direction loops made them 18% and 43%
+// slower; bench/README.md). An
+// inline function two files compiled with different flags both emit is one
 // inline function two files compiled with different flags both emit is one
 // symbol to the linker, which keeps one copy for every caller (an AVX-512
 // copy could run on a CPU without it; tests/simd_symbols.sh). So everything
@@ -25,10 +33,11 @@
 //   (or clamped to an end), so d(d^2) = 2 w . ((1 - u) db + u dp) with
 //   w = b + u (p - b) - o;
 // - the objective: b2 sum sabs(dq) + b3 sum chord + b4 t_T.
-#pragma once
+// No include guard: included twice per file, in two namespaces.
 
-#if !defined(ARMPLAN_TANGENTS_TU) || !defined(ARMPLAN_TANGENTS_LANES)
-#error "define ARMPLAN_TANGENTS_TU and ARMPLAN_TANGENTS_LANES before including smooth_tangents_impl.hpp"
+#if !defined(ARMPLAN_TANGENTS_TU) || !defined(ARMPLAN_TANGENTS_LANES) || \
+    !defined(ARMPLAN_TANGENTS_UNROLL)
+#error "define ARMPLAN_TANGENTS_TU, ARMPLAN_TANGENTS_LANES and ARMPLAN_TANGENTS_UNROLL before including smooth_tangents_impl.hpp"
 #endif
 
 #include <cmath>
@@ -41,40 +50,53 @@
 namespace armplan::tangents::ARMPLAN_TANGENTS_TU {
 namespace {
 
-constexpr int W = kWidth;
-// A tangent's kWidth directions padded to whole vector registers of the
-// file's instruction set (ARMPLAN_TANGENTS_LANES: 10 = 5 SSE2 registers,
-// 12 = 3 AVX2 ones) and aligned to them: with 9 GCC mixed vector and scalar
-// code and assembled registers from halves. The padding lanes start at 0
-// and are never read out; every lane is computed on its own, in the same
-// order in every file: the same bits.
-constexpr int L = ARMPLAN_TANGENTS_LANES;
-static_assert(L >= W);
+// A tangent's W directions (the chunk's width, smooth_tangents.hpp's
+// kWidths) in L lanes: W padded to whole vector registers of the file's
+// instruction set. For 9, ARMPLAN_TANGENTS_LANES (10 = 5 SSE2 registers,
+// 12 = 3 AVX2 ones): with 9 GCC mixed vector and scalar code and assembled
+// registers from halves; 16 and 24 are whole registers of every set. The
+// padding lanes start at 0 and are never read out; every lane is computed on
+// its own, in the same order in every file and every width: the same bits.
+#undef ARMPLAN_LANES_LOOP
+#if ARMPLAN_TANGENTS_UNROLL
+#define ARMPLAN_LANES_LOOP _Pragma("GCC unroll 32")
+#else
+#define ARMPLAN_LANES_LOOP
+#endif
+template <int W>
+inline constexpr int kLanes = W == 9 ? ARMPLAN_TANGENTS_LANES : W;
+static_assert(kLanes<9> >= 9);
 
-struct alignas(L % 4 == 0 ? 32 : 16) Tangent {
+template <int L>
+struct alignas(L % 8 == 0 ? 64 : L % 4 == 0 ? 32 : 16) Tangent {
   double v[L];
 };
 
 // A joint's state at one sample and its tangents.
+template <int L>
 struct Joint {
+  using T = Tangent<L>;
   double q, qd, qdd, q_prev, rx, ry, ax, ay, px, py;
-  Tangent dq, dqd, dqdd, dq_prev, dphi, dax, day, dpx, dpy;
+  T dq, dqd, dqdd, dq_prev, dphi, dax, day, dpx, dpy;
   // The tangents of c_k (q), k c_k (qd), k (k - 1) c_k (qdd) on the segment.
-  Tangent c[6], c1[5], c2[4];
+  T c[6], c1[5], c2[4];
 };
 
-inline void zero(Tangent& y) {
-  for (int i = 0; i < L; ++i) y.v[i] = 0.0;
+template <int L>
+inline void zero(Tangent<L>& y) {
+  ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) y.v[i] = 0.0;
 }
-inline void add_scaled(Tangent& y, double a, const Tangent& x) {
-  for (int i = 0; i < L; ++i) y.v[i] += a * x.v[i];
+template <int L>
+inline void add_scaled(Tangent<L>& y, double a, const Tangent<L>& x) {
+  ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) y.v[i] += a * x.v[i];
 }
 // sum_k c[k] t^k over `count` coefficients by Horner, in a local (through
 // `out` the compiler would store and reload it every step).
-inline void horner(const Tangent* c, int count, double t, Tangent& out) {
-  Tangent v = c[count - 1];
+template <int L>
+inline void horner(const Tangent<L>* c, int count, double t, Tangent<L>& out) {
+  Tangent<L> v = c[count - 1];
   for (int k = count - 2; k >= 0; --k)
-    for (int i = 0; i < L; ++i) v.v[i] = v.v[i] * t + c[k].v[i];
+    ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) v.v[i] = v.v[i] * t + c[k].v[i];
   out = v;
 }
 // A joint's coefficients (or derivative products) in the caller's arrays, as
@@ -85,24 +107,27 @@ struct Coefficients {
   double operator[](int k) const { return p[k]; }
 };
 
-inline void write_row(double* row, int width, double a, const Tangent& x) {
+template <int W, int L>
+inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
   if (width == W) {
-    for (int i = 0; i < W; ++i) row[i] = a * x.v[i];
+    ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) row[i] = a * x.v[i];
   } else {
     for (int i = 0; i < width; ++i) row[i] = a * x.v[i];
   }
 }
 
-template <int N>
+template <int N, int W>
 void kernel(const Input& in, double* gradient, double* jacobian) {
+  constexpr int L = kLanes<W>;
+  using Tan = Tangent<L>;
   const int n = N > 0 ? N : in.joints;
   const int dim = in.dim, width = in.width;
   const int per_sample = n * (1 + in.obstacle_count);
   const double e2 = in.smoothing * in.smoothing;
   const double* weights = in.weights;
-  std::vector<Joint> joints(static_cast<std::size_t>(n));
-  Joint* J = joints.data();
-  Tangent g, dtip_prev_x, dtip_prev_y;
+  std::vector<Joint<L>> joints(static_cast<std::size_t>(n));
+  Joint<L>* J = joints.data();
+  Tan g, dtip_prev_x, dtip_prev_y;
   zero(g);
   zero(dtip_prev_x);
   zero(dtip_prev_y);
@@ -110,30 +135,30 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   int sample = 0;
   for (int sg = 0; sg < in.segments; ++sg) {
     const double dur = in.durations[sg];
-    Tangent ddur;
+    Tan ddur;
     zero(ddur);
-    for (int i = 0; i < W; ++i) ddur.v[i] = in.duration_tangents[sg * W + i];
+    ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) ddur.v[i] = in.duration_tangents[sg * W + i];
     add_scaled(g, weights[3], ddur);
     const bool quintic = sg + 1 == in.segments;
     const int terms = quintic ? 6 : 5;
     for (int j = 0; j < n; ++j) {
       const double* ct = in.coefficient_tangents + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6 * W;
-      Joint& jt = J[j];
+      Joint<L>& jt = J[j];
       for (int k = 0; k < 6; ++k) {
         zero(jt.c[k]);
-        for (int i = 0; i < W; ++i) jt.c[k].v[i] = ct[k * W + i];
+        ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) jt.c[k].v[i] = ct[k * W + i];
       }
       for (int k = 1; k < 6; ++k)
-        for (int i = 0; i < L; ++i) jt.c1[k - 1].v[i] = k * jt.c[k].v[i];
+        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) jt.c1[k - 1].v[i] = k * jt.c[k].v[i];
       for (int k = 2; k < 6; ++k)
-        for (int i = 0; i < L; ++i) jt.c2[k - 2].v[i] = k * (k - 1) * jt.c[k].v[i];
+        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) jt.c2[k - 2].v[i] = k * (k - 1) * jt.c[k].v[i];
     }
     for (int k = (sg == 0 ? 0 : 1); k < in.per_segment; ++k) {
       const bool first = sg == 0 && k == 0;
       const double frac = static_cast<double>(k) / (in.per_segment - 1);
       const double t = dur * frac;
       for (int j = 0; j < n; ++j) {
-        Joint& jt = J[j];
+        Joint<L>& jt = J[j];
         const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6;
         const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + j) * 5;
         // The values as the value code computes them.
@@ -155,7 +180,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
       }
       // Kinematics and the forward pass of the dynamics.
       double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
-      Tangent dph, dw, dal, da_x, da_y, dp_x, dp_y;
+      Tan dph, dw, dal, da_x, da_y, dp_x, dp_y;
       zero(dph);
       zero(dw);
       zero(dal);
@@ -164,14 +189,14 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
       zero(dp_x);
       zero(dp_y);
       for (int l = 0; l < n; ++l) {
-        Joint& jt = J[l];
-        for (int i = 0; i < L; ++i) dph.v[i] += jt.dq.v[i];
+        Joint<L>& jt = J[l];
+        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) dph.v[i] += jt.dq.v[i];
         // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
         const double* pos = in.positions + (static_cast<std::ptrdiff_t>(sample) * n + l) * 2;
         const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
         p_x = pos[0];
         p_y = pos[1];
-        for (int i = 0; i < L; ++i) {
+        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
           dp_x.v[i] -= r_y * dph.v[i];
           dp_y.v[i] += r_x * dph.v[i];
         }
@@ -185,7 +210,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           const double w2 = w * w;
           const double kx = w2 * r_y - alpha * r_x, ky = -alpha * r_y - w2 * r_x;
           const double wx = 2.0 * w * r_x, wy = 2.0 * w * r_y;
-          for (int i = 0; i < L; ++i) {
+          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
             dw.v[i] += jt.dqd.v[i];
             dal.v[i] += jt.dqdd.v[i];
             da_x.v[i] += -r_y * dal.v[i] - wx * dw.v[i] + kx * dph.v[i];
@@ -202,43 +227,43 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           jt.dphi = dph;
         }
       }
-      const Joint& tip = J[n - 1];
+      const Joint<L>& tip = J[n - 1];
       // The objective: joint travel and the tip's path (smoothed).
       if (!first) {
         for (int l = 0; l < n; ++l) {
-          const Joint& jt = J[l];
+          const Joint<L>& jt = J[l];
           const double dd = jt.q - jt.q_prev;
           const double a = weights[1] * dd / std::sqrt(dd * dd + e2);
-          for (int i = 0; i < L; ++i) g.v[i] += a * (jt.dq.v[i] - jt.dq_prev.v[i]);
+          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) g.v[i] += a * (jt.dq.v[i] - jt.dq_prev.v[i]);
         }
         const double dx = tip.px - tip_prev_x, dy = tip.py - tip_prev_y;
         const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
         const double bx = b * dx, by = b * dy;
-        for (int i = 0; i < L; ++i)
+        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i)
           g.v[i] += bx * (tip.dpx.v[i] - dtip_prev_x.v[i]) + by * (tip.dpy.v[i] - dtip_prev_y.v[i]);
       }
       if (in.dynamics) {
         double* rows = jacobian + static_cast<std::ptrdiff_t>(sample) * per_sample * dim + in.c0;
         // The backward pass: the torque rows.
         double f_x = 0.0, f_y = 0.0, torque = 0.0;
-        Tangent df_x, df_y, dt;
+        Tan df_x, df_y, dt;
         zero(df_x);
         zero(df_y);
         zero(dt);
         for (int l = n - 1; l >= 0; --l) {
-          const Joint& jt = J[l];
+          const Joint<L>& jt = J[l];
           const double m = in.masses[l];
           f_x += m * jt.ax;
           f_y += m * jt.ay;
           torque += jt.rx * f_y - jt.ry * f_x;
           const double kphi = -jt.ry * f_y - jt.rx * f_x;
-          for (int i = 0; i < L; ++i) {
+          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
             df_x.v[i] += m * jt.dax.v[i];
             df_y.v[i] += m * jt.day.v[i];
             dt.v[i] += kphi * jt.dphi.v[i] + jt.rx * df_y.v[i] - jt.ry * df_x.v[i];
           }
           const double r = torque / in.limits[l];
-          write_row(rows + static_cast<std::ptrdiff_t>(l) * dim, width, 2.0 * r / in.limits[l], dt);
+          write_row<W>(rows + static_cast<std::ptrdiff_t>(l) * dim, width, 2.0 * r / in.limits[l], dt);
         }
         // The clearance rows.
         for (int o = 0; o < in.obstacle_count; ++o) {
@@ -247,7 +272,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           const double kr = -2.0 / (R * R);
           double b_x = 0.0, b_y = 0.0;
           for (int l = 0; l < n; ++l) {
-            const Joint& jt = J[l];
+            const Joint<L>& jt = J[l];
             const double ex = jt.px - b_x, ey = jt.py - b_y;
             double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
             if (u < 0.0) u = 0.0;
@@ -255,16 +280,16 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
             const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
             const double bu_x = (1.0 - u) * wx, bu_y = (1.0 - u) * wy;
             const double pu_x = u * wx, pu_y = u * wy;
-            Tangent dd2;
+            Tan dd2;
             if (l == 0) {
-              for (int i = 0; i < L; ++i) dd2.v[i] = pu_x * jt.dpx.v[i] + pu_y * jt.dpy.v[i];
+              ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) dd2.v[i] = pu_x * jt.dpx.v[i] + pu_y * jt.dpy.v[i];
             } else {
-              const Joint& base = J[l - 1];
-              for (int i = 0; i < L; ++i)
+              const Joint<L>& base = J[l - 1];
+              ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i)
                 dd2.v[i] = bu_x * base.dpx.v[i] + bu_y * base.dpy.v[i] + pu_x * jt.dpx.v[i] +
                            pu_y * jt.dpy.v[i];
             }
-            write_row(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
+            write_row<W>(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
             b_x = jt.px;
             b_y = jt.py;
           }
@@ -281,18 +306,20 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
       ++sample;
     }
   }
-  for (int i = 0; i < W; ++i) gradient[i] = g.v[i];
+  ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) gradient[i] = g.v[i];
 }
 
 }  // namespace
 
-// Unrolled for 2, 3 and 4 joints (as the sampling loops are), else any.
-[[gnu::flatten]] inline void run(const Input& in, double* gradient, double* jacobian) {
+// Unrolled for 2, 3 and 4 joints (as the sampling loops are), else any; W:
+// the pass width (Input::stride).
+template <int W>
+[[gnu::flatten]] void run_width(const Input& in, double* gradient, double* jacobian) {
   switch (in.joints) {
-    case 2: kernel<2>(in, gradient, jacobian); break;
-    case 3: kernel<3>(in, gradient, jacobian); break;
-    case 4: kernel<4>(in, gradient, jacobian); break;
-    default: kernel<0>(in, gradient, jacobian); break;
+    case 2: kernel<2, W>(in, gradient, jacobian); break;
+    case 3: kernel<3, W>(in, gradient, jacobian); break;
+    case 4: kernel<4, W>(in, gradient, jacobian); break;
+    default: kernel<0, W>(in, gradient, jacobian); break;
   }
 }
 

@@ -661,18 +661,22 @@ WorstConstraint TrajectoryProblem::worst_constraint(const double* x) const {
 }
 
 // The chain rule of smooth_value written out (smooth_tangents_impl.hpp says
-// how), one chunk of kJetWidth directions at a time: the trajectory's
-// coefficients and durations differentiated by Jets here (once per segment
-// and joint: cheap), the per-sample work in the kernel, in doubles. The same
-// derivatives as smooth_autodiff's to rounding (tests/gradient_test.cpp).
+// how), one chunk of directions at a time (tangents::width_for: all of them
+// up to 24 genes): the trajectory's coefficients and durations differentiated
+// by Jets here (kJetWidth directions at a time, once per segment and joint:
+// cheap), the per-sample work in the kernel, in doubles, along the whole
+// chunk at once. The same derivatives as smooth_autodiff's to rounding
+// (tests/gradient_test.cpp).
 void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
                                         const std::vector<double>& positions, double* gradient,
-                                        double* jacobian) const {
-  static_assert(tangents::kWidth == kJetWidth);
-  constexpr int W = kJetWidth;
+                                        double* jacobian, int width) const {
   const Scenario& s = scenario_;
   const int n = layout_.joints;
   const int dim = dimension();
+  if (width != 0 && width != 9 && width != 16 && width != 24)
+    throw std::invalid_argument("smooth_derivatives: width " + std::to_string(width) +
+                                " (expected 9, 16, 24 or 0)");
+  const int W = width == 0 ? tangents::width_for(dim) : width;
   const Decoded<double> d = decode(s, layout_, x);
   const Trajectory<double> traj = make_trajectory(layout_, d);
   const int segments = traj.segments();
@@ -694,6 +698,7 @@ void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
   in.segments = segments;
   in.per_segment = s.samples_per_segment;
   in.dim = dim;
+  in.stride = W;
   in.dynamics = jacobian != nullptr;
   in.positions = positions.data();
   in.coefficients = coefficients.data();
@@ -710,46 +715,62 @@ void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
   in.weights = s.weights;
   const ConstraintLayout rows = constraint_layout();
   std::vector<Jet> xj(dim);
+  std::vector<Jet> pj(jacobian && !points_.empty()
+                          ? static_cast<size_t>(num_constraints() - rows.size())
+                          : 0);
   for (int c0 = 0; c0 < dim; c0 += W) {
     in.c0 = c0;
     in.width = std::min(W, dim - c0);
-    for (int i = 0; i < dim; ++i) {
-      xj[i] = Jet(x[i]);
-      if (i >= c0 && i < c0 + W) xj[i].v[i - c0] = 1.0;
+    // The padding lanes of a last, narrower chunk: 0 (lanes are independent;
+    // no stale values from the chunk before).
+    if (in.width < W) {
+      std::fill(coefficient_tangents.begin(), coefficient_tangents.end(), 0.0);
+      std::fill(duration_tangents.begin(), duration_tangents.end(), 0.0);
     }
-    const Decoded<Jet> dj = decode(s, layout_, xj.data());
-    const Trajectory<Jet> tj = make_trajectory(layout_, dj);
-    double* ct = coefficient_tangents.data();
-    for (int sg = 0; sg < segments; ++sg) {
-      for (int i = 0; i < W; ++i) duration_tangents[sg * W + i] = tj.duration(sg).v[i];
-      for (int j = 0; j < n; ++j)
-        for (const Jet& c : tj.coefficients(sg, j))
-          for (int i = 0; i < W; ++i) *ct++ = c.v[i];
+    for (int j0 = c0; j0 < c0 + in.width; j0 += kJetWidth) {
+      const int jw = std::min(kJetWidth, c0 + in.width - j0);
+      const int lane = j0 - c0;
+      for (int i = 0; i < dim; ++i) {
+        xj[i] = Jet(x[i]);
+        if (i >= j0 && i < j0 + jw) xj[i].v[i - j0] = 1.0;
+      }
+      const Decoded<Jet> dj = decode(s, layout_, xj.data());
+      const Trajectory<Jet> tj = make_trajectory(layout_, dj);
+      for (int sg = 0; sg < segments; ++sg) {
+        for (int i = 0; i < jw; ++i) duration_tangents[sg * W + lane + i] = tj.duration(sg).v[i];
+        for (int j = 0; j < n; ++j) {
+          double* ct = coefficient_tangents.data() + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6 * W;
+          int k = 0;
+          for (const Jet& c : tj.coefficients(sg, j)) {
+            for (int i = 0; i < jw; ++i) ct[k * W + lane + i] = c.v[i];
+            ++k;
+          }
+        }
+      }
+      if (jacobian) {
+        const Jet& ec = dj.elbow_cosine;
+        for (int i = 0; i < jw; ++i)
+          jacobian[static_cast<std::ptrdiff_t>(rows.reach()) * dim + j0 + i] = 2.0 * ec.a * ec.v[i];
+        if (rows.deadline)  // t_T / max_time - 1: 1 / max_time for each segment time
+          for (int i = 0; i < jw; ++i) {
+            const int gene = j0 + i;
+            const bool time = gene >= layout_.times() && gene < layout_.times() + segments;
+            jacobian[static_cast<std::ptrdiff_t>(rows.deadline_row()) * dim + gene] =
+                time ? 1.0 / s.max_time : 0.0;
+          }
+        // The added points' rows (a few): by the Jets themselves.
+        if (!pj.empty()) {
+          point_rows<Jet>(tj, pj.data());
+          for (size_t r = 0; r < pj.size(); ++r)
+            for (int i = 0; i < jw; ++i)
+              jacobian[(static_cast<std::ptrdiff_t>(rows.size()) + r) * dim + j0 + i] = pj[r].v[i];
+        }
+      }
     }
-    double g[W];
+    double g[tangents::kMaxWidth];
     tangents::run(arch, in, g, jacobian);
     if (gradient)
       for (int i = 0; i < in.width; ++i) gradient[c0 + i] = g[i];
-    if (jacobian) {
-      const Jet& ec = dj.elbow_cosine;
-      for (int i = 0; i < in.width; ++i)
-        jacobian[static_cast<std::ptrdiff_t>(rows.reach()) * dim + c0 + i] = 2.0 * ec.a * ec.v[i];
-      if (rows.deadline)  // t_T / max_time - 1: 1 / max_time for each segment time
-        for (int i = 0; i < in.width; ++i) {
-          const int gene = c0 + i;
-          const bool time = gene >= layout_.times() && gene < layout_.times() + segments;
-          jacobian[static_cast<std::ptrdiff_t>(rows.deadline_row()) * dim + gene] =
-              time ? 1.0 / s.max_time : 0.0;
-        }
-      // The added points' rows (a few): by the Jets themselves.
-      if (!points_.empty()) {
-        std::vector<Jet> pj(static_cast<size_t>(num_constraints() - rows.size()));
-        point_rows<Jet>(tj, pj.data());
-        for (size_t r = 0; r < pj.size(); ++r)
-          for (int i = 0; i < in.width; ++i)
-            jacobian[(static_cast<std::ptrdiff_t>(rows.size()) + r) * dim + c0 + i] = pj[r].v[i];
-      }
-    }
   }
 }
 
@@ -765,13 +786,13 @@ void TrajectoryProblem::evaluate_smooth(const double* x, double* objective,
 
 void TrajectoryProblem::smooth_derivatives(simd::Arch arch, const double* x, double* objective,
                                            double* gradient, double* constraints,
-                                           double* jacobian) const {
+                                           double* jacobian, int width) const {
   // The values (and the joint end points the derivatives need: no second
   // sincos) by the value code, then the derivatives.
   std::vector<double> positions;
   positions.reserve(static_cast<size_t>(criteria_samples()) * layout_.joints * 2);
   smooth_value<double>(x, objective, constraints, &positions);
-  smooth_tangents(arch, x, positions, gradient, jacobian);
+  smooth_tangents(arch, x, positions, gradient, jacobian, width);
 }
 
 void TrajectoryProblem::smooth_autodiff(const double* x, double* objective,

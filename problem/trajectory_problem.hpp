@@ -169,9 +169,12 @@ class TrajectoryProblem final : public Problem {
                        double* constraints, double* jacobian) const;
   // What evaluate_smooth computes with derivatives, by the derivative kernel
   // of `arch` (problem/smooth_tangents.hpp; evaluate_smooth uses
-  // simd::best_arch()): every kernel gives the same bits. Uncounted.
+  // simd::best_arch()): every kernel gives the same bits. width: the
+  // directions per kernel pass, 9, 16 or 24 (0: the narrowest that holds
+  // every gene, up to 24; what evaluate_smooth uses): every width gives the
+  // same bits too. Uncounted.
   void smooth_derivatives(simd::Arch arch, const double* x, double* objective, double* gradient,
-                          double* constraints, double* jacobian) const;
+                          double* constraints, double* jacobian, int width = 0) const;
 
  protected:
   double evaluate_fitness(const double* x) const override;
@@ -196,7 +199,7 @@ class TrajectoryProblem final : public Problem {
   // Jacobian by the chain rule written out (trajectory_problem.cpp), from
   // the joint end points smooth_value recorded (positions).
   void smooth_tangents(simd::Arch arch, const double* x, const std::vector<double>& positions,
-                       double* gradient, double* jacobian) const;
+                       double* gradient, double* jacobian, int width) const;
 
   // A view of `base` with constraint rows at `points`, made by exchange
   // round `round` (with_rows_of: 0), charged to `charge`.

@@ -231,8 +231,9 @@ TEST(Constraints, NamedRowsHoldWhatTheirNamesSay) {
   }
 }
 
-// A shipped scenario with more than 9 genes: the Jacobian takes two
-// forward passes of 9 directions (scenarios/two-link.yaml: 11 genes).
+// A shipped scenario with more than 9 genes: the trajectory's tangents take
+// two Jet passes of 9 directions into one kernel pass of 16
+// (scenarios/two-link.yaml: 11 genes).
 TEST(Gradient, MultiPassJacobianMatchesFiniteDifferences) {
   check_derivatives_of(load_scenario_file(std::string(ARMPLAN_SOURCE_DIR) + "/scenarios/two-link.yaml"),
                        "two-link", 11);
@@ -242,8 +243,8 @@ TEST(Gradient, MultiPassJacobianMatchesFiniteDifferences) {
 // autodiff through the value code (smooth_autodiff: Ceres' Jets), on shipped
 // scenarios and suite instances of every shape the suite has: 2 to 5 joints,
 // 0 (paper-obstacle without its via point) to 3 via points, 0 to 3
-// obstacles, payloads; 2 passes of 9 directions where there are more than 9
-// genes. Values: bit for bit those of the value-only call. Derivatives: to
+// obstacles, payloads; 9, 12, 15, 16 and 23 genes (kernel passes of 9, 16
+// and 24 directions). Values: bit for bit those of the value-only call. Derivatives: to
 // rounding, 1e-9 of the row's largest entry (the two round differently where
 // the trajectory's coefficients cancel: up to 5e-11 seen on
 // via/m3-obstacle/3's torque rows and on a final sample's clearance row,
@@ -310,6 +311,65 @@ TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
       }
     }
   }
+}
+
+// The kernel's pass width (9, 16 or 24 directions; smooth_tangents.hpp) is
+// a matter of speed: every width gives the bits of every other, and the
+// Jacobian and gradient of a problem wider than one pass (30 genes: 4 joints,
+// 3 via points and an obstacle; passes of 24 and 6, whose unused lanes must
+// not leak into the second pass) match forward-mode autodiff through the
+// value code as in the test above.
+TEST(Gradient, EveryPassWidthGivesTheSameBits) {
+  Scenario wide = suite_instance("arms/n4/3");
+  wide.via_points = 3;
+  wide.obstacles.push_back({0.4, 0.9, 0.1});
+  validate(wide, "test");
+  std::vector<Scenario> scenarios = {*builtin_scenario("paper-obstacle"),
+                                     suite_instance("arms/n4/3"),
+                                     suite_instance("via/m3-obstacle/3"), wide};
+  for (const Scenario& sc : scenarios) {
+    const TrajectoryProblem p(sc);
+    const int n = p.dimension(), m = p.num_constraints();
+    for (const auto& x : sample_points(p, 3, 8)) {
+      std::vector<double> g0(n), c0(m), J0(m * n);
+      double f0;
+      p.smooth_derivatives(simd::best_arch(), x.data(), &f0, g0.data(), c0.data(), J0.data());
+      for (int width : {9, 16, 24}) {
+        std::vector<double> g(n), c(m), J(m * n);
+        double f;
+        p.smooth_derivatives(simd::best_arch(), x.data(), &f, g.data(), c.data(), J.data(), width);
+        EXPECT_EQ(f, f0) << sc.name << " width " << width;
+        EXPECT_EQ(g, g0) << sc.name << " width " << width;
+        EXPECT_EQ(J, J0) << sc.name << " width " << width;
+        // The gradient alone: the same.
+        std::vector<double> g1(n);
+        p.smooth_derivatives(simd::best_arch(), x.data(), &f, g1.data(), nullptr, nullptr, width);
+        EXPECT_EQ(g1, g0) << sc.name << " width " << width;
+      }
+      if (n <= 24) continue;
+      std::vector<double> ga(n), ca(m), Ja(m * n);
+      double fa;
+      p.smooth_autodiff(x.data(), &fa, ga.data(), ca.data(), Ja.data());
+      double gscale = 1;
+      for (double v : ga) gscale = std::max(gscale, std::abs(v));
+      for (int i = 0; i < n; ++i) EXPECT_NEAR(g0[i], ga[i], 1e-9 * gscale) << "gradient " << i;
+      int bad = 0;
+      for (int r = 0; r < m; ++r) {
+        double rscale = 1;
+        for (int i = 0; i < n; ++i) rscale = std::max(rscale, std::abs(Ja[r * n + i]));
+        for (int i = 0; i < n; ++i)
+          if (!(std::abs(J0[r * n + i] - Ja[r * n + i]) <= 1e-9 * rscale) && ++bad < 5)
+            ADD_FAILURE() << "row " << r << " col " << i << ": " << J0[r * n + i] << " autodiff "
+                          << Ja[r * n + i];
+      }
+      EXPECT_EQ(bad, 0);
+    }
+  }
+  const TrajectoryProblem p(scenarios[0]);
+  std::vector<double> x = sample_points(p, 1, 9)[0], g(9);
+  double f;
+  EXPECT_THROW(p.smooth_derivatives(simd::best_arch(), x.data(), &f, g.data(), nullptr, nullptr, 12),
+               std::invalid_argument);
 }
 
 // A deadline (Scenario::max_time, the epsilon-constraint of armplan pareto):

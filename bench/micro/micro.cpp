@@ -3,7 +3,9 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "adapters/solvers.hpp"
@@ -12,7 +14,9 @@
 #include "optimizers/chain.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/robot.hpp"
+#include "problem/rng.hpp"
 #include "problem/simd_fitness.hpp"
+#include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
 using namespace armplan;
@@ -167,6 +171,64 @@ void BM_SmoothKernel(benchmark::State& st) {
   st.SetLabel(simd::to_string(arch));
 }
 BENCHMARK(BM_SmoothKernel)->Arg(0)->Arg(1)->Arg(2);
+
+// A derivative call's cost in fitness calls (the bench's fitness-equivalent
+// weight, bench/runner.cpp's measure_cost) by the problem's size and the
+// kernel's pass width. First argument: the instance, 0 paper-obstacle (9
+// genes), 1 arms/n4/1 (12), 2 arms/n5/1 (15), 3 via/m2-free/1 (16),
+// 4 via/m3-free/1 (23), 5 via/m3-obstacle/1 (23); second: the width (9, 16,
+// 24; 0 what the solvers get: the narrowest that holds every gene). Each
+// iteration times the fitness and then the derivatives (objective,
+// gradient, constraints, Jacobian) at the same 20 random reachable points;
+// the counter is the ratio of the two sums.
+void BM_DerivativeWeight(benchmark::State& st) {
+  static const char* const kInstances[] = {"paper-obstacle", "arms/n4/1", "arms/n5/1",
+                                           "via/m2-free/1", "via/m3-free/1", "via/m3-obstacle/1"};
+  const std::string id = kInstances[st.range(0)];
+  const TrajectoryProblem p(is_suite_instance(id) ? suite_instance(id) : *builtin_scenario(id));
+  const int width = static_cast<int>(st.range(1));
+  Rng rng(7);
+  std::vector<std::vector<double>> xs;
+  while (xs.size() < 20) {
+    std::vector<double> x(p.dimension());
+    for (int i = 0; i < p.dimension(); ++i) x[i] = rng.uniform(p.lower()[i], p.upper()[i]);
+    if (p.plan(x.data()).reachable) xs.push_back(std::move(x));
+  }
+  const int n = p.dimension(), m = p.num_constraints();
+  std::vector<double> g(n), c(m), J(static_cast<size_t>(n) * m);
+  double f = 0, fitness_s = 0, derivatives_s = 0;
+  using Clock = std::chrono::steady_clock;
+  for (auto _ : st) {
+    const auto t0 = Clock::now();
+    for (const auto& x : xs) f += p.fitness(x.data());
+    const auto t1 = Clock::now();
+    for (const auto& x : xs)
+      p.smooth_derivatives(simd::best_arch(), x.data(), &f, g.data(), c.data(), J.data(), width);
+    const auto t2 = Clock::now();
+    benchmark::DoNotOptimize(J.data());
+    fitness_s += std::chrono::duration<double>(t1 - t0).count();
+    derivatives_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  benchmark::DoNotOptimize(f);
+  st.counters["genes"] = n;
+  st.counters["fitness_equivalents"] = derivatives_s / fitness_s;
+  st.SetLabel(id + " width " + (width ? std::to_string(width) : "auto"));
+}
+BENCHMARK(BM_DerivativeWeight)
+    ->Args({0, 9})
+    ->Args({0, 16})
+    ->Args({1, 9})
+    ->Args({1, 0})
+    ->Args({2, 9})
+    ->Args({2, 0})
+    ->Args({3, 9})
+    ->Args({3, 0})
+    ->Args({4, 9})
+    ->Args({4, 16})
+    ->Args({4, 0})
+    ->Args({5, 9})
+    ->Args({5, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 // The same by forward-mode autodiff through the value code (Ceres' Jets):
 // what evaluate_smooth computed before the analytic kernel, kept as its
