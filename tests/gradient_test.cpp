@@ -40,6 +40,16 @@ std::vector<std::vector<double>> sample_points(const TrajectoryProblem& p, int c
   return out;
 }
 
+// A problem wider than one kernel pass: 4 joints, 3 via points and an
+// obstacle, 30 genes (passes of 24 and 6).
+Scenario thirty_genes() {
+  Scenario s = suite_instance("arms/n4/3");
+  s.via_points = 3;
+  s.obstacles.push_back({0.4, 0.9, 0.1});
+  validate(s, "test");
+  return s;
+}
+
 void check_derivatives_of(const Scenario& sc, const std::string& scenario, int genes) {
   const TrajectoryProblem p(sc);
   const int n = p.dimension(), m = p.num_constraints();
@@ -243,8 +253,8 @@ TEST(Gradient, MultiPassJacobianMatchesFiniteDifferences) {
 // autodiff through the value code (smooth_autodiff: Ceres' Jets), on shipped
 // scenarios and suite instances of every shape the suite has: 2 to 5 joints,
 // 0 (paper-obstacle without its via point) to 3 via points, 0 to 3
-// obstacles, payloads; 9, 12, 15, 16 and 23 genes (kernel passes of 9, 16
-// and 24 directions). Values: bit for bit those of the value-only call. Derivatives: to
+// obstacles, payloads; 9, 12, 15, 16, 23 and 30 genes (kernel passes of 9,
+// 16, 24, and 24 then 6 directions). Values: bit for bit those of the value-only call. Derivatives: to
 // rounding, 1e-9 of the row's largest entry (the two round differently where
 // the trajectory's coefficients cancel: up to 5e-11 seen on
 // via/m3-obstacle/3's torque rows and on a final sample's clearance row,
@@ -260,6 +270,7 @@ TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
                          "arms/n5/4", "via/m2-free/2", "via/m3-obstacle/3",
                          "payload/x3/5"})
     scenarios.push_back(suite_instance(id));
+  scenarios.push_back(thirty_genes());
   // No via point: one quintic.
   Scenario single = *builtin_scenario("paper-obstacle");
   single.via_points = 0;
@@ -314,19 +325,12 @@ TEST(Gradient, AnalyticDerivativesMatchAutodiff) {
 }
 
 // The kernel's pass width (9, 16 or 24 directions; smooth_tangents.hpp) is
-// a matter of speed: every width gives the bits of every other, and the
-// Jacobian and gradient of a problem wider than one pass (30 genes: 4 joints,
-// 3 via points and an obstacle; passes of 24 and 6, whose unused lanes must
-// not leak into the second pass) match forward-mode autodiff through the
-// value code as in the test above.
+// a matter of speed: every width gives the bits of every other, on 9, 12,
+// 23 and 30 genes (thirty_genes(), also in the test above against autodiff).
 TEST(Gradient, EveryPassWidthGivesTheSameBits) {
-  Scenario wide = suite_instance("arms/n4/3");
-  wide.via_points = 3;
-  wide.obstacles.push_back({0.4, 0.9, 0.1});
-  validate(wide, "test");
   std::vector<Scenario> scenarios = {*builtin_scenario("paper-obstacle"),
                                      suite_instance("arms/n4/3"),
-                                     suite_instance("via/m3-obstacle/3"), wide};
+                                     suite_instance("via/m3-obstacle/3"), thirty_genes()};
   for (const Scenario& sc : scenarios) {
     const TrajectoryProblem p(sc);
     const int n = p.dimension(), m = p.num_constraints();
@@ -346,23 +350,6 @@ TEST(Gradient, EveryPassWidthGivesTheSameBits) {
         p.smooth_derivatives(simd::best_arch(), x.data(), &f, g1.data(), nullptr, nullptr, width);
         EXPECT_EQ(g1, g0) << sc.name << " width " << width;
       }
-      if (n <= 24) continue;
-      std::vector<double> ga(n), ca(m), Ja(m * n);
-      double fa;
-      p.smooth_autodiff(x.data(), &fa, ga.data(), ca.data(), Ja.data());
-      double gscale = 1;
-      for (double v : ga) gscale = std::max(gscale, std::abs(v));
-      for (int i = 0; i < n; ++i) EXPECT_NEAR(g0[i], ga[i], 1e-9 * gscale) << "gradient " << i;
-      int bad = 0;
-      for (int r = 0; r < m; ++r) {
-        double rscale = 1;
-        for (int i = 0; i < n; ++i) rscale = std::max(rscale, std::abs(Ja[r * n + i]));
-        for (int i = 0; i < n; ++i)
-          if (!(std::abs(J0[r * n + i] - Ja[r * n + i]) <= 1e-9 * rscale) && ++bad < 5)
-            ADD_FAILURE() << "row " << r << " col " << i << ": " << J0[r * n + i] << " autodiff "
-                          << Ja[r * n + i];
-      }
-      EXPECT_EQ(bad, 0);
     }
   }
   const TrajectoryProblem p(scenarios[0]);
