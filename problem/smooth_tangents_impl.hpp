@@ -3,15 +3,14 @@
 // compiled with its instruction set's flags and -ffp-contract=off.
 //
 // Each defines ARMPLAN_TANGENTS_TU, the namespace of its copy, and
-// ARMPLAN_TANGENTS_UNROLL, then includes this file; each includes it twice,
-// in two namespaces: passes of 9 and 16 directions by GCC's own vectorized
-// loops (UNROLL 0), passes of 24 with every lane loop unrolled first (UNROLL
-// 1: #pragma GCC unroll; GCC left loops of 3 AVX-512 or 6 AVX2 registers
-// rolled, 24% (AVX-512) and 42% (AVX2) slower than unrolled on
-// via/m3-free/1, while unrolling the 9-direction loops made them 18% and 43%
-// slower; bench/README.md). An
-// inline function two files compiled with different flags both emit is one
-// inline function two files compiled with different flags both emit is one
+// ARMPLAN_TANGENTS_UNROLL, then includes this file, twice, in two
+// namespaces: passes of 9 and 16 directions as GCC vectorizes the lane loops
+// (UNROLL 0), passes of 24 with every lane loop unrolled first (UNROLL 1:
+// #pragma GCC unroll). Measured on via/m3-free/1 (bench/README.md): without
+// the unrolling a pass of 24 was slower than two of 16, with it 1.24x
+// (AVX-512) and 1.4x (AVX2) faster than without; unrolling the passes of 9
+// made them 18% and 43% slower. An inline function two files compiled with
+// different flags both emit is one
 // symbol to the linker, which keeps one copy for every caller (an AVX-512
 // copy could run on a CPU without it; tests/simd_symbols.sh). So everything
 // here is in that namespace or a plain C call (sqrt), and the types the
