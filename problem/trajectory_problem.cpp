@@ -3,6 +3,7 @@
 #include <ceres/jet.h>
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <stdexcept>
 #include <type_traits>
@@ -673,9 +674,10 @@ void TrajectoryProblem::smooth_tangents(simd::Arch arch, const double* x,
   const Scenario& s = scenario_;
   const int n = layout_.joints;
   const int dim = dimension();
-  if (width != 0 && width != 9 && width != 16 && width != 24)
+  if (width != 0 && std::find(std::begin(tangents::kWidths), std::end(tangents::kWidths), width) ==
+                        std::end(tangents::kWidths))
     throw std::invalid_argument("smooth_derivatives: width " + std::to_string(width) +
-                                " (expected 9, 16, 24 or 0)");
+                                " (expected one of smooth_tangents.hpp's kWidths or 0)");
   const int W = width == 0 ? tangents::width_for(dim) : width;
   const Decoded<double> d = decode(s, layout_, x);
   const Trajectory<double> traj = make_trajectory(layout_, d);
