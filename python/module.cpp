@@ -11,6 +11,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <dlfcn.h>
+#include <link.h>
+
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -472,6 +475,18 @@ py::object run_bench(const std::vector<std::string>& scenarios, const py::list& 
 
 }  // namespace
 
+// The file of the liblapack.so.3 this process loaded (every library that
+// needs LAPACK uses the one loaded first); empty if none is.
+std::string loaded_lapack() {
+  void* h = dlopen("liblapack.so.3", RTLD_LAZY | RTLD_NOLOAD);
+  if (!h) return "";
+  const link_map* map = nullptr;
+  std::string path;
+  if (dlinfo(h, RTLD_DI_LINKMAP, &map) == 0 && map && map->l_name) path = map->l_name;
+  dlclose(h);
+  return path;
+}
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "armplan's C++ core: scenarios, the problem, solvers, benches";
   // The CLI's message, as a ValueError subclass.
@@ -609,6 +624,12 @@ PYBIND11_MODULE(_core, m) {
     return out;
   });
   m.def("backends", &built_backends);
+  m.def("_loaded_lapack", &loaded_lapack);
+#ifdef ARMPLAN_REFERENCE_LAPACK_DIR
+  m.attr("_reference_lapack_dir") = ARMPLAN_REFERENCE_LAPACK_DIR;
+#else
+  m.attr("_reference_lapack_dir") = "";
+#endif
   m.def("builtin_scenarios", &builtin_scenarios);
   m.def("suite", [](const std::string& name) {
     std::vector<std::string> ids;

@@ -23,7 +23,8 @@ PACKAGES=(g++ cmake make pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libpagmo-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox chromium libopenmpi-dev openmpi-bin
-  python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest libxsimd-dev)
+  python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest libxsimd-dev
+  liblapack3)
 
 # The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
 # runtimes and its OpenMP.

@@ -345,10 +345,11 @@ TEST(Ipopt, DenseBfgsHessianReachesTheSameOptimaWithoutExtraCalls) { check_ipopt
 // the same start where BFGS ends unsolved or without a verified improvement.
 // Oracles: the runs of the two Hessians alone. From the GA's best on
 // paper-obstacle BFGS solves it: auto is that run, bit for bit, with no L-BFGS
-// run. From the centre of the bounds BFGS finds no verified improvement in
-// its 500 calls (measured): auto's answer is the L-BFGS run's, bit for bit
-// (Ipopt is deterministic and the L-BFGS run ends before the budget), at the
-// cost of both runs.
+// run. From 40% of the way between the lower and upper bounds BFGS ends
+// unsolved in its 500 calls and L-BFGS alone solves it in about 500
+// (measured): auto's answer is the L-BFGS run's, bit for bit (Ipopt is
+// deterministic and the L-BFGS run ends before the budget), at the cost of
+// both runs.
 TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
   const TrajectoryProblem p(one_polish_obstacle());
   const RunOptions polish = polish_of_ga(p, 1);
@@ -358,14 +359,19 @@ TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
   EXPECT_EQ(autoh.calls.total(), bfgs.calls.total());
   EXPECT_EQ(autoh.message.find("L-BFGS"), std::string::npos) << autoh.message;
 
-  RunOptions centre;
-  centre.budget = 2000;
-  const Result lbfgs = run_spec(default_registry(), "ipopt", p, centre, {{"hessian", "lbfgs"}});
-  const Result fallback = run_spec(default_registry(), "ipopt", p, centre, {{"hessian", "auto"}});
-  ASSERT_NE(fallback.message.find("then L-BFGS"), std::string::npos) << fallback.message;
-  EXPECT_NE(fallback.message.find("no verified improvement;"), std::string::npos) << fallback.message;
+  RunOptions from;
+  from.budget = 2000;
+  from.x0.emplace(p.dimension());
+  for (int i = 0; i < p.dimension(); ++i)
+    (*from.x0)[i] = p.lower()[i] + 0.4 * (p.upper()[i] - p.lower()[i]);
+  const Result lbfgs = run_spec(default_registry(), "ipopt", p, from, {{"hessian", "lbfgs"}});
+  const Result fallback = run_spec(default_registry(), "ipopt", p, from, {{"hessian", "auto"}});
+  ASSERT_NE(fallback.message.find("BFGS: Ipopt User_Requested_Stop"), std::string::npos)
+      << fallback.message;
+  ASSERT_NE(fallback.message.find("then L-BFGS: Ipopt Solve_Succeeded"), std::string::npos)
+      << fallback.message;
   EXPECT_EQ(fallback.x, lbfgs.x) << fallback.message;
-  EXPECT_TRUE(p.verify(fallback.x.data()).feasible);
+  EXPECT_TRUE(p.verify(fallback.x.data()).feasible) << fallback.message;
   // Both runs counted: the L-BFGS run's calls after at most 500 (+ a last
   // iteration's) of BFGS; the start's fitness call is counted once.
   EXPECT_GT(fallback.calls.total(), lbfgs.calls.total());
@@ -621,6 +627,35 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
   EXPECT_GT(n.f, reference * 1.2) << "the near hops now reach it too: the test no longer "
                                      "tells the hops apart; "
                                   << n.message;
+}
+
+// The same seed gives the same run, call for call, when the run is long
+// enough for the order of the linear algebra's rounding to show: the
+// hybrid's Ipopt polish on arms/n3/5 seed 2 runs to its budget (about 270
+// iterations on the shared exchange rows). With MUMPS choosing its own
+// ordering (Ipopt's mumps_pivot_order=7) the polish took 264 iterations in
+// some runs and 277 in others, in one process as in separate ones (measured
+// in 3 of 5 and 4 of 5 runs; adapters/ipopt/ipopt_solver.cpp); the oracle
+// is the first run.
+TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
+  const TrajectoryProblem p(suite_instance("arms/n3/5"));
+  RunOptions o;
+  o.seed = 2;
+  o.threads = 1;
+  const Result first = run_spec(default_registry(), "hybrid", p, o);
+  ASSERT_GE(first.stages.size(), 3u);
+  const Result& polish = first.stages[first.stages.size() - 2];
+  ASSERT_EQ(polish.solver, "ipopt") << first.message;
+  ASSERT_EQ(polish.status, Status::budget_exhausted) << "the polish converges now: the test no "
+                                                        "longer runs it long; "
+                                                     << polish.message;
+  for (int again = 0; again < 3; ++again) {
+    const Result r = run_spec(default_registry(), "hybrid", p, o);
+    EXPECT_EQ(r.x, first.x) << "run " << again + 2;
+    EXPECT_EQ(r.calls.smooth_value, first.calls.smooth_value) << "run " << again + 2;
+    EXPECT_EQ(r.calls.smooth_derivatives, first.calls.smooth_derivatives) << "run " << again + 2;
+    EXPECT_EQ(r.stages[r.stages.size() - 2].message, polish.message) << "run " << again + 2;
+  }
 }
 
 // A verified point beats an unverified one whatever their fitness; among

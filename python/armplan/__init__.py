@@ -23,6 +23,29 @@ from ._core import solve as _solve
 from .pagmo import PagmoProblem
 
 import os as _os
+import warnings as _warnings
+
+from ._core import _loaded_lapack, _reference_lapack_dir
+
+
+def _check_lapack():
+    """Warns when Ipopt's runs will not be reproducible: the build asked for
+    Debian's reference LAPACK (ARMPLAN_REFERENCE_LAPACK) but this process had
+    loaded another liblapack.so.3 before armplan (numpy or scipy imported
+    first load the system's alternative, e.g. ATLAS's, whose results depend
+    on where the heap put a buffer). Import armplan first to avoid it."""
+    loaded = _loaded_lapack()
+    if _reference_lapack_dir and loaded and \
+            _os.path.dirname(_os.path.realpath(loaded)) != _reference_lapack_dir:
+        _warnings.warn(
+            f"armplan: this process uses the LAPACK in {_os.path.realpath(loaded)}, loaded "
+            "before armplan, not "
+            f"the reference one in {_reference_lapack_dir}: Ipopt's polish (ipopt, ga>ipopt, "
+            "hybrid) may give different results from the same seed; import armplan before "
+            "numpy and scipy", RuntimeWarning, stacklevel=3)
+
+
+_check_lapack()
 
 __all__ = ["BudgetExhausted", "InputError", "PagmoProblem", "Problem", "Result", "Scenario",
            "backends", "bench", "builtin_scenarios", "register_solver", "solve", "solvers",
