@@ -45,15 +45,14 @@ foreach(b NLOPT IPOPT CERES PAGMO)
     set(ARMPLAN_ALL_BACKENDS OFF)
   endif()
 endforeach()
-# Reproducible runs: Ipopt's LAPACK calls made by ATLAS's LAPACK (the
-# liblapack.so.3 alternative where libatlas3-base is installed, as it is
-# among the set-up's packages' dependencies) round differently with where
-# the heap put a buffer, so one seed gave two different polishes
-# (bench/README.md, "Reproducibility"). With this ON, every program that
-# links Ipopt (armplan, the tests, the Python module) finds Debian's
-# reference LAPACK (liblapack3) first on its run path: the same bits in every
-# run. Ipopt's LAPACK calls are on small dense matrices, where the
-# reference's speed does not show.
+# Reproducible runs: with ATLAS's LAPACK (the liblapack.so.3 alternative
+# where libatlas3-base is installed: libceres3 depends on it), Ipopt's polish
+# went two ways from the same seed, the callbacks' values identical until
+# Ipopt's step differed (bench/README.md, "Reproducibility"). With this ON,
+# every program that links Ipopt (armplan, the tests, the Python module)
+# finds Debian's reference LAPACK (liblapack3) first on its run path: the
+# same run every time. Ipopt's LAPACK calls are on small dense matrices,
+# where the reference's speed does not show.
 option(ARMPLAN_REFERENCE_LAPACK
   "Programs that link Ipopt load Debian's reference LAPACK (liblapack3), whatever the alternative" ON)
 set(ARMPLAN_REFERENCE_LAPACK_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)

@@ -632,11 +632,12 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
 // The same seed gives the same run, call for call, when the run is long
 // enough for the order of the linear algebra's rounding to show: the
 // hybrid's Ipopt polish on arms/n3/5 seed 2 runs to its budget (about 270
-// iterations on the shared exchange rows). With MUMPS choosing its own
-// ordering (Ipopt's mumps_pivot_order=7) the polish took 264 iterations in
-// some runs and 277 in others, in one process as in separate ones (measured
-// in 3 of 5 and 4 of 5 runs; adapters/ipopt/ipopt_solver.cpp); the oracle
-// is the first run.
+// iterations on the shared exchange rows). With ATLAS's LAPACK (the system's
+// alternative here) the polish took 264 iterations in some runs and 277 in
+// others, in one process as in separate ones; with the reference LAPACK
+// (ARMPLAN_REFERENCE_LAPACK, top-level CMakeLists.txt) every run is the
+// same; built with it OFF this test failed in 2 of 2 runs (bench/README.md,
+// "Reproducibility"). The oracle is the first run.
 TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
   const TrajectoryProblem p(suite_instance("arms/n3/5"));
   RunOptions o;

@@ -18,10 +18,10 @@ grid, COCO's targets and aRT.
 import argparse
 import warnings
 
+import armplan  # first: it loads the LAPACK that keeps Ipopt's runs reproducible
+
 import numpy as np
 from scipy.optimize import differential_evolution, minimize
-
-import armplan
 
 
 def de(problem, budget, seed):

@@ -32,8 +32,8 @@ def _check_lapack():
     """Warns when Ipopt's runs will not be reproducible: the build asked for
     Debian's reference LAPACK (ARMPLAN_REFERENCE_LAPACK) but this process had
     loaded another liblapack.so.3 before armplan (numpy or scipy imported
-    first load the system's alternative, e.g. ATLAS's, whose results depend
-    on where the heap put a buffer). Import armplan first to avoid it."""
+    first load the system's alternative, e.g. ATLAS's, with which one seed
+    gave two different Ipopt runs). Import armplan first to avoid it."""
     loaded = _loaded_lapack()
     if _reference_lapack_dir and loaded and \
             _os.path.dirname(_os.path.realpath(loaded)) != _reference_lapack_dir:
