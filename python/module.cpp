@@ -473,8 +473,6 @@ py::object run_bench(const std::vector<std::string>& scenarios, const py::list& 
   return py::module_::import("json").attr("loads")(text.str());
 }
 
-}  // namespace
-
 // The file of the liblapack.so.3 this process loaded (every library that
 // needs LAPACK uses the one loaded first); empty if none is.
 std::string loaded_lapack() {
@@ -486,6 +484,8 @@ std::string loaded_lapack() {
   dlclose(h);
   return path;
 }
+
+}  // namespace
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "armplan's C++ core: scenarios, the problem, solvers, benches";

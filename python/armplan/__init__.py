@@ -39,10 +39,9 @@ def _check_lapack():
             _os.path.dirname(_os.path.realpath(loaded)) != _reference_lapack_dir:
         _warnings.warn(
             f"armplan: this process uses the LAPACK in {_os.path.realpath(loaded)}, loaded "
-            "before armplan, not "
-            f"the reference one in {_reference_lapack_dir}: Ipopt's polish (ipopt, ga>ipopt, "
-            "hybrid) may give different results from the same seed; import armplan before "
-            "numpy and scipy", RuntimeWarning, stacklevel=3)
+            f"before armplan, not the reference one in {_reference_lapack_dir}: Ipopt's polish "
+            "(ipopt, ga>ipopt, hybrid) may give different results from the same seed; import "
+            "armplan before numpy and scipy", RuntimeWarning, stacklevel=3)
 
 
 _check_lapack()
