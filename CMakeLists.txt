@@ -45,21 +45,27 @@ foreach(b NLOPT IPOPT CERES PAGMO)
     set(ARMPLAN_ALL_BACKENDS OFF)
   endif()
 endforeach()
-# Reproducible runs: with ATLAS's LAPACK (the liblapack.so.3 alternative
-# where libatlas3-base is installed: libceres3 depends on it), Ipopt's polish
-# went two ways from the same seed, the callbacks' values identical until
-# Ipopt's step differed (bench/README.md, "Reproducibility"). With this ON,
-# every program that links Ipopt (armplan, the tests, the Python module)
-# finds Debian's reference LAPACK (liblapack3) first on its run path: the
-# same run every time. Ipopt's LAPACK calls are on small dense matrices,
-# where the reference's speed does not show.
-option(ARMPLAN_REFERENCE_LAPACK
-  "Programs that link Ipopt load Debian's reference LAPACK (liblapack3), whatever the alternative" ON)
+# Reproducible runs: with ATLAS's LAPACK and BLAS (the liblapack.so.3 and
+# libblas.so.3 alternatives where libatlas3-base is installed: libceres3
+# depends on it), Ipopt's polish went two ways from the same seed, the
+# callbacks' values identical until Ipopt's step differed (bench/README.md,
+# "Reproducibility"). With this ON, every program that links Ipopt
+# (armplan, the tests, the Python module, a program built on the installed
+# package) needs Debian's reference LAPACK and BLAS (liblapack3, libblas3)
+# ahead of every other library and finds them on its run path, so that
+# their routines are the ones every library calls, ATLAS's
+# libf77blas.so.3 (which Ceres links) included: the same run every time.
+option(ARMPLAN_REFERENCE_BLAS_LAPACK
+  "Programs that link Ipopt load Debian's reference LAPACK and BLAS (liblapack3, libblas3), whatever the alternatives" ON)
 set(ARMPLAN_REFERENCE_LAPACK_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)
-if(ARMPLAN_WITH_IPOPT AND ARMPLAN_REFERENCE_LAPACK AND
-   NOT EXISTS ${ARMPLAN_REFERENCE_LAPACK_DIR}/liblapack.so.3)
-  message(FATAL_ERROR "ARMPLAN_REFERENCE_LAPACK=ON: no ${ARMPLAN_REFERENCE_LAPACK_DIR}/liblapack.so.3 "
-                      "(apt-get install liblapack3, or -DARMPLAN_REFERENCE_LAPACK=OFF)")
+set(ARMPLAN_REFERENCE_BLAS_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas)
+if(ARMPLAN_WITH_IPOPT AND ARMPLAN_REFERENCE_BLAS_LAPACK)
+  foreach(f ${ARMPLAN_REFERENCE_LAPACK_DIR}/liblapack.so.3 ${ARMPLAN_REFERENCE_BLAS_DIR}/libblas.so.3)
+    if(NOT EXISTS ${f})
+      message(FATAL_ERROR "ARMPLAN_REFERENCE_BLAS_LAPACK=ON: no ${f} (apt-get install liblapack3 "
+                          "libblas3, or -DARMPLAN_REFERENCE_BLAS_LAPACK=OFF)")
+    endif()
+  endforeach()
 endif()
 # Optional: MPI for `mpirun -n N armplan bench` (Open MPI from Debian:
 # libopenmpi-dev, openmpi-bin).

@@ -8,11 +8,13 @@ set_target_properties(armplan_py PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armplan)
 target_link_libraries(armplan_py PRIVATE armplan::app armplan::bench armplan::solvers
   armplan::problem_io)
-# The reference LAPACK the module should load (ARMPLAN_REFERENCE_LAPACK): the
-# package warns at import when another one is loaded (__init__.py).
-if(ARMPLAN_WITH_IPOPT AND ARMPLAN_REFERENCE_LAPACK)
+# The reference LAPACK and BLAS the module should load
+# (ARMPLAN_REFERENCE_BLAS_LAPACK): the package warns at import when another
+# one is loaded (__init__.py).
+if(ARMPLAN_WITH_IPOPT AND ARMPLAN_REFERENCE_BLAS_LAPACK)
   target_compile_definitions(armplan_py PRIVATE
-    ARMPLAN_REFERENCE_LAPACK_DIR="${ARMPLAN_REFERENCE_LAPACK_DIR}")
+    ARMPLAN_REFERENCE_LAPACK_DIR="${ARMPLAN_REFERENCE_LAPACK_DIR}"
+    ARMPLAN_REFERENCE_BLAS_DIR="${ARMPLAN_REFERENCE_BLAS_DIR}")
 endif()
 
 set(ARMPLAN_PY_FILES __init__.py pagmo.py)

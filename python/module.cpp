@@ -473,10 +473,11 @@ py::object run_bench(const std::vector<std::string>& scenarios, const py::list& 
   return py::module_::import("json").attr("loads")(text.str());
 }
 
-// The file of the liblapack.so.3 this process loaded (every library that
-// needs LAPACK uses the one loaded first); empty if none is.
-std::string loaded_lapack() {
-  void* h = dlopen("liblapack.so.3", RTLD_LAZY | RTLD_NOLOAD);
+// The file of the library of this soname (liblapack.so.3, libblas.so.3)
+// that this process loaded (a library that needs that soname gets the one
+// loaded first); empty if none is.
+std::string loaded_library(const std::string& soname) {
+  void* h = dlopen(soname.c_str(), RTLD_LAZY | RTLD_NOLOAD);
   if (!h) return "";
   const link_map* map = nullptr;
   std::string path;
@@ -624,12 +625,15 @@ PYBIND11_MODULE(_core, m) {
     return out;
   });
   m.def("backends", &built_backends);
-  m.def("_loaded_lapack", &loaded_lapack);
+  m.def("_loaded_library", &loaded_library, py::arg("soname"));
+  // soname -> the folder of the reference library the build links first
+  // (ARMPLAN_REFERENCE_BLAS_LAPACK); empty without it.
+  std::map<std::string, std::string> reference;
 #ifdef ARMPLAN_REFERENCE_LAPACK_DIR
-  m.attr("_reference_lapack_dir") = ARMPLAN_REFERENCE_LAPACK_DIR;
-#else
-  m.attr("_reference_lapack_dir") = "";
+  reference["liblapack.so.3"] = ARMPLAN_REFERENCE_LAPACK_DIR;
+  reference["libblas.so.3"] = ARMPLAN_REFERENCE_BLAS_DIR;
 #endif
+  m.attr("_reference_libraries") = reference;
   m.def("builtin_scenarios", &builtin_scenarios);
   m.def("suite", [](const std::string& name) {
     std::vector<std::string> ids;

@@ -635,7 +635,7 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
 // iterations on the shared exchange rows). With ATLAS's LAPACK (the system's
 // alternative here) the polish took 264 iterations in some runs and 277 in
 // others, in one process as in separate ones; with the reference LAPACK
-// (ARMPLAN_REFERENCE_LAPACK, top-level CMakeLists.txt) every run is the
+// (ARMPLAN_REFERENCE_BLAS_LAPACK, top-level CMakeLists.txt) every run is the
 // same; built with it OFF this test failed in 2 of 2 runs (bench/README.md,
 // "Reproducibility"). The oracle is the first run.
 TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {

@@ -25,26 +25,27 @@ from .pagmo import PagmoProblem
 import os as _os
 import warnings as _warnings
 
-from ._core import _loaded_lapack, _reference_lapack_dir
+from ._core import _loaded_library, _reference_libraries
 
 
-def _check_lapack():
+def _check_blas_lapack():
     """Warns when Ipopt's runs will not be reproducible: the build asked for
-    Debian's reference LAPACK (ARMPLAN_REFERENCE_LAPACK) but this process had
-    loaded another liblapack.so.3 before armplan (numpy or scipy imported
-    first load the system's alternative, e.g. ATLAS's, with which one seed
-    gave two different Ipopt runs). Import armplan first to avoid it."""
-    loaded = _loaded_lapack()
-    if _reference_lapack_dir and loaded and \
-            _os.path.dirname(_os.path.realpath(loaded)) != _reference_lapack_dir:
-        _warnings.warn(
-            f"armplan: this process uses the LAPACK in {_os.path.realpath(loaded)}, loaded "
-            f"before armplan, not the reference one in {_reference_lapack_dir}: Ipopt's polish "
-            "(ipopt, ga>ipopt, hybrid) may give different results from the same seed; import "
-            "armplan before numpy and scipy", RuntimeWarning, stacklevel=3)
+    Debian's reference LAPACK and BLAS (ARMPLAN_REFERENCE_BLAS_LAPACK) but
+    this process had loaded another liblapack.so.3 or libblas.so.3 before
+    armplan (numpy or scipy imported first load the system's alternatives,
+    e.g. ATLAS's, with which one seed gave two different Ipopt runs). Import
+    armplan first to avoid it."""
+    for soname, folder in sorted(_reference_libraries.items()):
+        loaded = _loaded_library(soname)
+        if loaded and _os.path.dirname(_os.path.realpath(loaded)) != folder:
+            _warnings.warn(
+                f"armplan: this process uses the {soname} in {_os.path.realpath(loaded)}, "
+                f"loaded before armplan, not the reference one in {folder}: Ipopt's polish "
+                "(ipopt, ga>ipopt, hybrid) may give different results from the same seed; "
+                "import armplan before numpy and scipy", RuntimeWarning, stacklevel=3)
 
 
-_check_lapack()
+_check_blas_lapack()
 
 __all__ = ["BudgetExhausted", "InputError", "PagmoProblem", "Problem", "Result", "Scenario",
            "backends", "bench", "builtin_scenarios", "register_solver", "solve", "solvers",

@@ -23,8 +23,8 @@ cmake -S "$src/examples/custom-solver" -B "$work/example" -DCMAKE_PREFIX_PATH="$
   -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/example" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
 # Built on the package, the program loads the reference LAPACK as armplan does
-# (ARMPLAN_REFERENCE_LAPACK; the loader's own answer, ldd).
-if grep -q "^ARMPLAN_REFERENCE_LAPACK:BOOL=ON" "$build/CMakeCache.txt"; then
+# (ARMPLAN_REFERENCE_BLAS_LAPACK; the loader's own answer, ldd).
+if grep -q "^ARMPLAN_REFERENCE_BLAS_LAPACK:BOOL=ON" "$build/CMakeCache.txt"; then
   ldd "$work/example/custom_solver" | grep -q "liblapack.so.3 => /usr/lib/[^ ]*/lapack/liblapack.so.3" ||
     { echo "custom_solver does not load the reference LAPACK:"; ldd "$work/example/custom_solver" | grep lapack; exit 1; }
 fi

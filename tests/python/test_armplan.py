@@ -8,9 +8,9 @@ import os
 import subprocess
 import sys
 
-# armplan before numpy: its reference LAPACK is then the one this process
-# loads (armplan/__init__.py, _check_lapack), so in-process runs are the
-# armplan command's, bit for bit.
+# armplan before numpy: its reference LAPACK and BLAS are then the ones this
+# process loads (armplan/__init__.py, _check_blas_lapack), so in-process runs
+# are the armplan command's, bit for bit.
 import armplan  # noqa: I001
 
 import numpy as np
@@ -304,32 +304,33 @@ def test_pagmo_protocol():
     assert not armplan.PagmoProblem(p, form="paper").has_gradient()
 
 
-def _mapped_lapacks(code):
-    """The liblapack files mapped into a fresh Python process after `code`
-    (the kernel's /proc/self/maps, an oracle independent of the module's
-    dlinfo) and what it wrote to stderr."""
+def _mapped(code, soname):
+    """The files of `soname` (liblapack.so.3, libblas.so.3) mapped into a fresh
+    Python process after `code` (the kernel's /proc/self/maps, an oracle
+    independent of the module's dlinfo) and what the process wrote to stderr."""
+    stem = soname.split(".so")[0] + ".so"
     script = code + "\nimport os\nprint('\\n'.join(sorted({os.path.realpath(l.split()[-1]) " \
-        "for l in open('/proc/self/maps') if 'liblapack' in l})))"
+        f"for l in open('/proc/self/maps') if '/{stem}' in l}})))"
     r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                        env=os.environ)
     assert r.returncode == 0, r.stderr
     return r.stdout.split(), r.stderr
 
 
-def test_the_reference_lapack_is_loaded_or_its_absence_is_warned():
-    """Imported first, armplan loads the reference LAPACK its build asked for
-    (Ipopt's runs are reproducible); imported after numpy,
-    which loaded the system's alternative, it says so."""
-    ref = armplan._core._reference_lapack_dir
+@pytest.mark.parametrize("soname", ["liblapack.so.3", "libblas.so.3"])
+def test_the_reference_blas_lapack_is_loaded_or_its_absence_is_warned(soname):
+    """Imported first, armplan loads the reference LAPACK and BLAS its build
+    asked for (Ipopt's runs are reproducible); imported after numpy, which
+    loaded the system's alternatives, it says so for each that differs."""
+    ref = armplan._core._reference_libraries.get(soname)
     if not ref:
-        pytest.skip("built with ARMPLAN_REFERENCE_LAPACK=OFF")
-    first, said = _mapped_lapacks("import armplan\nimport numpy.linalg")
+        pytest.skip("built with ARMPLAN_REFERENCE_BLAS_LAPACK=OFF")
+    first, said = _mapped("import armplan\nimport numpy.linalg", soname)
     assert len(first) == 1 and os.path.dirname(first[0]) == ref, first
     assert "RuntimeWarning" not in said, said
-    after, said = _mapped_lapacks("import numpy.linalg\nimport armplan")
+    after, said = _mapped("import numpy.linalg\nimport armplan", soname)
     assert len(after) == 1, after
-    if os.path.dirname(after[0]) != ref:  # the alternative is another LAPACK
-        assert "RuntimeWarning: armplan: this process uses the LAPACK in " + after[0] in said, said
+    if os.path.dirname(after[0]) != ref:  # the alternative is another library
+        assert f"RuntimeWarning: armplan: this process uses the {soname} in {after[0]}" in said, said
     else:
-        assert "RuntimeWarning" not in said, said
-
+        assert f"uses the {soname}" not in said, said
