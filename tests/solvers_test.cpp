@@ -632,10 +632,10 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
 // The same seed gives the same run, call for call, when the run is long
 // enough for the order of the linear algebra's rounding to show: the
 // hybrid's Ipopt polish on arms/n3/5 seed 2 runs to its budget (about 270
-// iterations on the shared exchange rows). With ATLAS's LAPACK (the system's
-// alternative here) the polish took 264 iterations in some runs and 277 in
-// others, in one process as in separate ones; with the reference LAPACK
-// (ARMPLAN_REFERENCE_BLAS_LAPACK, top-level CMakeLists.txt) every run is the
+// iterations on the shared exchange rows). With ATLAS's LAPACK and BLAS (the
+// system's alternatives here) the polish took 264 iterations in some runs
+// and 277 in others, in one process as in separate ones; with the reference
+// ones (ARMPLAN_REFERENCE_BLAS_LAPACK, top-level CMakeLists.txt) every run is the
 // same; built with it OFF this test failed in 2 of 2 runs (bench/README.md,
 // "Reproducibility"). The oracle is the first run.
 TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {

@@ -18,7 +18,7 @@ grid, COCO's targets and aRT.
 import argparse
 import warnings
 
-import armplan  # first: it loads the LAPACK that keeps Ipopt's runs reproducible
+import armplan  # first: it loads the LAPACK and BLAS that keep Ipopt's runs reproducible
 
 import numpy as np
 from scipy.optimize import differential_evolution, minimize

@@ -22,11 +22,13 @@ fi
 cmake -S "$src/examples/custom-solver" -B "$work/example" -DCMAKE_PREFIX_PATH="$work/prefix" \
   -DCMAKE_BUILD_TYPE=Release >"$work/configure.log" || { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/example" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
-# Built on the package, the program loads the reference LAPACK as armplan does
+# Built on the package, the program loads the reference LAPACK and BLAS as armplan does
 # (ARMPLAN_REFERENCE_BLAS_LAPACK; the loader's own answer, ldd).
 if grep -q "^ARMPLAN_REFERENCE_BLAS_LAPACK:BOOL=ON" "$build/CMakeCache.txt"; then
-  ldd "$work/example/custom_solver" | grep -q "liblapack.so.3 => /usr/lib/[^ ]*/lapack/liblapack.so.3" ||
-    { echo "custom_solver does not load the reference LAPACK:"; ldd "$work/example/custom_solver" | grep lapack; exit 1; }
+  for lib in lapack blas; do
+    ldd "$work/example/custom_solver" | grep -q "lib$lib.so.3 => /usr/lib/[^ ]*/$lib/lib$lib.so.3" ||
+      { echo "custom_solver does not load the reference lib$lib:"; ldd "$work/example/custom_solver"; exit 1; }
+  done
 fi
 "$work/example/custom_solver" "$work/bench" 2 >"$work/summary.md" 2>"$work/progress.log" ||
   { cat "$work/progress.log"; exit 1; }
