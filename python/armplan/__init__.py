@@ -37,9 +37,10 @@ def _check_blas_lapack():
     armplan first to avoid it."""
     for soname, folder in sorted(_reference_libraries.items()):
         loaded = _loaded_library(soname)
-        if loaded and _os.path.dirname(_os.path.realpath(loaded)) != folder:
+        where = _os.path.realpath(loaded) if loaded else ""
+        if where and _os.path.dirname(where) != folder:
             _warnings.warn(
-                f"armplan: this process uses the {soname} in {_os.path.realpath(loaded)}, "
+                f"armplan: this process uses the {soname} in {where}, "
                 f"loaded before armplan, not the reference one in {folder}: Ipopt's polish "
                 "(ipopt, ga>ipopt, hybrid) may give different results from the same seed; "
                 "import armplan before numpy and scipy", RuntimeWarning, stacklevel=3)
