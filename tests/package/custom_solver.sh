@@ -25,9 +25,12 @@ cmake --build "$work/example" -j2 >"$work/build.log" || { cat "$work/build.log";
 # Built on the package, the program loads the reference LAPACK and BLAS as armplan does
 # (ARMPLAN_REFERENCE_BLAS_LAPACK; the loader's own answer, ldd).
 if grep -q "^ARMPLAN_REFERENCE_BLAS_LAPACK:BOOL=ON" "$build/CMakeCache.txt"; then
+  # ldd once, then grep its text: `ldd | grep -q` fails under pipefail when
+  # grep's early exit cuts ldd off (SIGPIPE; seen once in a clean-clone run).
+  loaded=$(ldd "$work/example/custom_solver")
   for lib in lapack blas; do
-    ldd "$work/example/custom_solver" | grep -q "lib$lib.so.3 => /usr/lib/[^ ]*/$lib/lib$lib.so.3" ||
-      { echo "custom_solver does not load the reference lib$lib:"; ldd "$work/example/custom_solver"; exit 1; }
+    grep -q "lib$lib.so.3 => /usr/lib/[^ ]*/$lib/lib$lib.so.3" <<<"$loaded" ||
+      { echo "custom_solver does not load the reference lib$lib:"; echo "$loaded"; exit 1; }
   done
 fi
 "$work/example/custom_solver" "$work/bench" 2 >"$work/summary.md" 2>"$work/progress.log" ||
