@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "problem/rng.hpp"
 
@@ -50,6 +51,10 @@ class Hybrid final : public Optimizer {
         ParamSpec::real("exact_share", 0.02, 0, 0.5,
                         "share of the budget (within polish_share) for SLSQP's exact rounds if "
                         "Ipopt's did not fit"),
+        ParamSpec::real("max_retime", 1.01, 1, 2,
+                        "6. an answer over a torque limit on the dense grid (within the check's "
+                        "tolerance) is traversed slower, by the smallest factor up to this one "
+                        "that keeps the limits (Problem::within_limits); 1: never"),
     };
   }
 
@@ -240,13 +245,30 @@ class Hybrid final : public Optimizer {
       r.solver = "nlopt:LD_SLSQP";
       out.stages.push_back(std::move(r));
     }
+    // 6. The same path slower, just enough to keep the torque limits on the
+    // dense grid where the exact rounds left it over them by less than the
+    // check's tolerance (uncounted dense scans, no problem call).
+    std::string retimed;
+    if (ctx.exact_limits && p.real("max_retime") > 1) {
+      const Problem::Retimed r = problem.within_limits(best.data(), p.real("max_retime"));
+      if (r.x.empty()) {
+        retimed = "; not retimed (no slowing up to " + std::to_string(p.real("max_retime")) +
+                  " keeps the torque limits)";
+      } else if (r.alpha > 1) {
+        best = r.x;
+        char a[32];
+        std::snprintf(a, sizeof a, "%.9f", r.alpha);
+        retimed = std::string("; retimed: the same path ") + a +
+                  " times slower keeps the torque limits on the dense grid";
+      }
+    }
     out.x = best;
     out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" +
                   (reset_genes > 0 ? std::to_string(reset_genes) + " genes redrawn each"
                                    : std::to_string(far) + " far") +
                   "), " + std::to_string(accepted) + " accepted: f " +
-                  std::to_string(after_hops) + "; " + polish_said;
+                  std::to_string(after_hops) + "; " + polish_said + retimed;
     if (share)
       out.message += "; " +
                      std::to_string(rows ? rows->num_constraints() - problem.num_constraints() : 0) +

@@ -100,6 +100,23 @@ class Problem {
   // choose between finished candidates. Default: every point passes.
   virtual bool acceptable(const double* x) const { return true; }
 
+  // x slowed down just enough to keep its limits themselves on the dense
+  // grid of acceptable(), not only within that check's tolerance: the same
+  // path in time scaled by the smallest factor alpha >= 1 found (to 1e-9
+  // relative) at which it keeps them, with alpha, or x itself with alpha 1
+  // if it keeps them already. A slower traversal of the same path keeps its
+  // positions (and so its clearance) and scales its velocities by 1/alpha,
+  // its accelerations by 1/alpha^2 and the torque's dynamic part with them
+  // (Hollerbach's dynamic time scaling). Empty x when no alpha up to
+  // max_alpha keeps them (the peak is held by gravity, or a bound or a
+  // deadline comes first), or the problem has no such scaling. Uncounted (dense scans,
+  // like acceptable()). Default: empty.
+  struct Retimed {
+    std::vector<double> x;
+    double alpha = 1;
+  };
+  virtual Retimed within_limits(const double* x, double max_alpha) const { return {}; }
+
   // The exchange method for semi-infinite constraints. A smooth form whose
   // constraints sample a condition meant to hold everywhere (the trajectory
   // problem: torque and clearance at every instant, sampled at the criteria

@@ -143,6 +143,13 @@ class TrajectoryProblem final : public Problem {
   std::unique_ptr<Problem> with_rows_of(const std::vector<const Problem*>& from,
                                         const std::vector<const double*>& near,
                                         double within) const override;
+  // Problem::within_limits: the peak torque ratio of verify() at most 1.
+  Retimed within_limits(const double* x, double max_alpha) const override;
+  // x's path traversed alpha times slower: every segment time times alpha,
+  // every via velocity over it (the trajectory q(t / alpha): the scheme's
+  // polynomials are fixed by positions, velocities and accelerations at
+  // their ends, which scale alike). Empty if a gene leaves its bounds.
+  std::vector<double> time_scaled(const double* x, double alpha) const;
   // How many exchange() steps made this problem (0: not a view).
   int exchange_round() const { return round_; }
 

@@ -18,6 +18,7 @@
 #include "optimizers/chain.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/robot.hpp"
+#include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
 using namespace armplan;
@@ -407,4 +408,104 @@ TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
   }
   std::printf("shared rows: %zu points, the run from x: %s\n", tb->added_points().size(),
               r1.message.c_str());
+}
+
+// Dynamic time scaling (TrajectoryProblem::time_scaled, within_limits;
+// Hollerbach 1984): the scheme's polynomials are fixed by positions,
+// velocities and accelerations at their ends, so times x alpha and via
+// velocities / alpha give q(t / alpha). Oracle: the dense samples of the
+// unscaled trajectory with time x alpha, velocity / alpha, acceleration /
+// alpha^2, and the torque split by the robot's inverse dynamics into
+// gravity (zero velocity and acceleration) and the rest, which scales by
+// 1 / alpha^2; the criteria: the same f_q and f_c, t_T x alpha.
+TEST(Retime, TimeScaledIsTheSamePathSlower) {
+  for (const Scenario& s : {*builtin_scenario("paper-obstacle"), suite_instance("via/m2-free/1"),
+                            suite_instance("arms/n4/1")}) {
+    const TrajectoryProblem p(s);
+    const int n = s.robot.dof();
+    RunOptions o;  // a reachable point: a short GA's
+    o.seed = 3;
+    o.budget = 2000;
+    const std::vector<double> x = run_spec(default_registry(), "ga", p, o).x;
+    ASSERT_TRUE(std::isfinite(p.criteria(x.data()).fitness)) << s.name;
+    const double alpha = 1.37;
+    const std::vector<double> y = p.time_scaled(x.data(), alpha);
+    ASSERT_EQ(y.size(), x.size()) << s.name;
+    const std::vector<Sample> a = p.dense_samples(x.data()), b = p.dense_samples(y.data());
+    ASSERT_EQ(a.size(), b.size()) << s.name;
+    ASSERT_GT(a.size(), 1000u);
+    double worst_q = 0, worst_qd = 0, worst_qdd = 0, worst_tau = 0;
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(b[k].t, alpha * a[k].t, 1e-12 * (1 + b[k].t));
+      EXPECT_NEAR(b[k].x, a[k].x, 1e-9);
+      EXPECT_NEAR(b[k].y, a[k].y, 1e-9);
+      std::vector<double> zero(n, 0.0), g(n);
+      inverse_dynamics(s.robot, a[k].q.data(), zero.data(), zero.data(), g.data());
+      for (int i = 0; i < n; ++i) {
+        worst_q = std::max(worst_q, std::abs(b[k].q[i] - a[k].q[i]));
+        worst_qd = std::max(worst_qd, std::abs(b[k].qd[i] - a[k].qd[i] / alpha));
+        worst_qdd = std::max(worst_qdd, std::abs(b[k].qdd[i] - a[k].qdd[i] / (alpha * alpha)));
+        worst_tau = std::max(worst_tau, std::abs(b[k].tau[i] - (g[i] + (a[k].tau[i] - g[i]) /
+                                                                       (alpha * alpha))));
+      }
+    }
+    EXPECT_LT(worst_q, 1e-9) << s.name;
+    EXPECT_LT(worst_qd, 1e-9) << s.name;
+    EXPECT_LT(worst_qdd, 1e-8) << s.name;
+    EXPECT_LT(worst_tau, 1e-8) << s.name;
+    const Criteria ca = p.criteria(x.data()), cb = p.criteria(y.data());
+    EXPECT_NEAR(cb.f_q, ca.f_q, 1e-9 * ca.f_q) << s.name;
+    EXPECT_NEAR(cb.f_c, ca.f_c, 1e-9 * ca.f_c) << s.name;
+    EXPECT_NEAR(cb.t_T, alpha * ca.t_T, 1e-12 * cb.t_T) << s.name;
+    // A factor that pushes a gene out of its bounds gives nothing.
+    EXPECT_TRUE(p.time_scaled(x.data(), 20.0).empty()) << s.name;
+  }
+}
+
+// within_limits on a point over a torque limit: the paper-free optimum of
+// a short run on a robot with every torque limit 3% lower. The answer keeps
+// the limits (by a dense scan written here), is the smallest such slowing
+// (1e-7 less does not keep them), and costs exactly (alpha - 1) t_T in
+// fitness; a point within the limits comes back as it is; a robot whose
+// gravity torque alone is over a limit gives nothing.
+TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  RunOptions o;
+  o.seed = 1;
+  o.budget = 6000;
+  const std::vector<double> opt = run_spec(default_registry(), "ga>ipopt", p, o).x;
+  Scenario lower = *builtin_scenario("paper-free");
+  for (double& limit : lower.robot.torque_limits) limit *= 0.97;
+  validate(lower, "test");
+  const TrajectoryProblem q(lower);
+  auto peak = [&](const std::vector<double>& x) {
+    double r = 0;  // the dense grid's samples, scanned here
+    for (const Sample& smp : q.dense_samples(x.data()))
+      for (int i = 0; i < lower.robot.dof(); ++i)
+        r = std::max(r, std::abs(smp.tau[i]) / lower.robot.torque_limits[i]);
+    return r;
+  };
+  ASSERT_GT(peak(opt), 1.0 + 1e-2) << "the premise: over a limit";
+  const Problem::Retimed r = q.within_limits(opt.data(), 1.1);
+  ASSERT_FALSE(r.x.empty());
+  EXPECT_GT(r.alpha, 1.0);
+  EXPECT_LE(r.alpha, 1.1);
+  EXPECT_LE(peak(r.x), 1.0);
+  EXPECT_GT(peak(q.time_scaled(opt.data(), r.alpha * (1 - 1e-7))), 1.0);
+  EXPECT_TRUE(q.verify(r.x.data()).feasible);
+  const Criteria before = p.criteria(opt.data()), after = q.criteria(r.x.data());
+  ASSERT_EQ(after.f_ot, 0.0);
+  EXPECT_NEAR(after.fitness - before.fitness, lower.weights[3] * (r.alpha - 1) * before.t_T, 1e-9);
+  // Within the limits already: the point itself.
+  const Problem::Retimed same = q.within_limits(r.x.data(), 1.1);
+  EXPECT_EQ(same.x, r.x);
+  EXPECT_EQ(same.alpha, 1.0);
+  // Not allowed to slow down enough: nothing.
+  EXPECT_TRUE(q.within_limits(opt.data(), 1.0 + 1e-6).x.empty());
+  // Gravity alone over the limit of joint 2 (the arm held still anywhere
+  // near its start posture needs several Nm there): no slowing helps.
+  Scenario weak = *builtin_scenario("paper-free");
+  weak.robot.torque_limits[1] = 1.0;
+  validate(weak, "test");
+  EXPECT_TRUE(TrajectoryProblem(weak).within_limits(opt.data(), 2.0).x.empty());
 }

@@ -659,6 +659,42 @@ TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
   }
 }
 
+// The hybrid's last step (max_retime): where its exact rounds leave the
+// answer over a torque limit by less than the dense check's tolerance, the
+// answer is that point's path slowed by within_limits' factor, bit for bit,
+// and keeps every limit on the dense grid (scanned here); its fitness rises
+// by exactly (alpha - 1) t_T. arms/n3/1, seed 1, budget 6,000: its answer
+// without the step is over by about 1e-4 (the premise, checked).
+TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
+  const TrajectoryProblem p(suite_instance("arms/n3/1"));
+  RunOptions o;
+  o.seed = 1;
+  o.threads = 1;
+  o.budget = 6000;
+  auto peak = [&](const std::vector<double>& x) {
+    double r = 0;
+    for (const Sample& smp : p.dense_samples(x.data()))
+      for (int i = 0; i < p.scenario().robot.dof(); ++i)
+        r = std::max(r, std::abs(smp.tau[i]) / p.scenario().robot.torque_limits[i]);
+    return r;
+  };
+  const std::unique_ptr<Optimizer> off = default_registry().create("hybrid");
+  off->configure({{"max_retime", "1"}});
+  const Result before = off->minimize(p, o);
+  ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
+  ASSERT_TRUE(p.verify(before.x.data()).feasible);
+  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  const Problem::Retimed slower = p.within_limits(before.x.data(), 1.01);
+  ASSERT_FALSE(slower.x.empty());
+  EXPECT_EQ(r.x, slower.x) << r.message;
+  EXPECT_LE(peak(r.x), 1.0);
+  EXPECT_TRUE(p.verify(r.x.data()).feasible);
+  EXPECT_NE(r.message.find("retimed"), std::string::npos) << r.message;
+  EXPECT_EQ(r.calls.total(), before.calls.total());  // the step calls nothing
+  const Criteria a = p.criteria(before.x.data()), b = p.criteria(r.x.data());
+  EXPECT_NEAR(b.fitness - a.fitness, (slower.alpha - 1) * a.t_T, 1e-9);
+}
+
 // A verified point beats an unverified one whatever their fitness; among
 // equals the lower fitness wins.
 TEST(PickBest, VerifiedFirstThenFitness) {
