@@ -24,7 +24,11 @@
 //     not only within the dense check's tolerance; the SLSQP runs before
 //     screen without them);
 //  5. if its answer still exceeds a limit (its rounds did not fit), SLSQP's
-//     exact rounds from the best with the rest.
+//     exact rounds from the best with the rest;
+//  6. if the answer is still over a torque limit on the dense grid (by less
+//     than the check's tolerance), the same path slowed by the smallest
+//     factor up to max_retime (1.01) that keeps the limits
+//     (Problem::within_limits, dynamic time scaling; no problem call).
 // Every local run is a counted run on the same problem, with the exchange
 // method for the semi-infinite constraints (Optimizer::minimize); with
 // share_rows (default 1) on a view with every exchange row the runs before
