@@ -478,11 +478,10 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
   for (double& limit : lower.robot.torque_limits) limit *= 0.97;
   validate(lower, "test");
   const TrajectoryProblem q(lower);
-  auto peak = [&](const std::vector<double>& x) {
-    double r = 0;  // the dense grid's samples, scanned here
-    for (const Sample& smp : q.dense_samples(x.data()))
-      for (int i = 0; i < lower.robot.dof(); ++i)
-        r = std::max(r, std::abs(smp.tau[i]) / lower.robot.torque_limits[i]);
+  auto peak = [&](const std::vector<double>& x) {  // by the brute-force scan above
+    double r = -INFINITY;  // paper-free has no obstacle: every row is a joint's torque
+    for (const std::vector<double>& row : scan(q, x.data(), 0).excess)
+      for (double e : row) r = std::max(r, 1 + e);
     return r;
   };
   ASSERT_GT(peak(opt), 1.0 + 1e-2) << "the premise: over a limit";
