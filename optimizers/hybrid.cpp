@@ -51,6 +51,11 @@ class Hybrid final : public Optimizer {
         ParamSpec::real("exact_share", 0.02, 0, 0.5,
                         "share of the budget (within polish_share) for SLSQP's exact rounds if "
                         "Ipopt's did not fit"),
+        ParamSpec::integer("tighten", 1, 0, 1,
+                           "7. an answer still over a torque limit (no slowing keeps it) is "
+                           "solved once more by SLSQP's exact rounds with the limits tightened "
+                           "just beyond the rounds' precision (Problem::tightened), with what "
+                           "budget is left; 0: never"),
         ParamSpec::real("max_retime", 1.01, 1, 2,
                         "6. an answer over a torque limit on the dense grid (within the check's "
                         "tolerance) is traversed slower, by the smallest factor up to this one "
@@ -249,17 +254,53 @@ class Hybrid final : public Optimizer {
     // dense grid where the exact rounds left it over them by less than the
     // check's tolerance (uncounted dense scans, no problem call).
     std::string retimed;
-    if (ctx.exact_limits && p.real("max_retime") > 1) {
-      const Problem::Retimed r = problem.within_limits(best.data(), p.real("max_retime"));
+    auto retimed_said = [](double alpha) {
+      char a[32];
+      std::snprintf(a, sizeof a, "%.9f", alpha);
+      return std::string("retimed: the same path ") + a +
+             " times slower keeps the torque limits on the dense grid";
+    };
+    const double max_alpha = std::max(1.0, p.real("max_retime"));
+    if (ctx.exact_limits && max_alpha > 1) {
+      const Problem::Retimed r = problem.within_limits(best.data(), max_alpha);
       if (r.x.empty()) {
-        retimed = "; not retimed (no slowing up to " + std::to_string(p.real("max_retime")) +
+        retimed = "; not retimed (no slowing up to " + std::to_string(max_alpha) +
                   " keeps the torque limits)";
       } else if (r.alpha > 1) {
         best = r.x;
-        char a[32];
-        std::snprintf(a, sizeof a, "%.9f", r.alpha);
-        retimed = std::string("; retimed: the same path ") + a +
-                  " times slower keeps the torque limits on the dense grid";
+        retimed = "; " + retimed_said(r.alpha);
+      }
+    }
+    // 7. Where the answer is verified but still over a torque limit that no
+    // slowing brings it under (gravity holds the peak, so the dynamic part
+    // that a slower traversal scales down is not what exceeds it), SLSQP's
+    // exact rounds once more from it, on the view whose limits are tightened
+    // just beyond the rounds' precision (Problem::tightened; the trajectory
+    // problem: by 3e-5, so that its rows are added 2e-5 under the limit).
+    // Taken if that answer is verified and
+    // keeps the limits (itself, or slowed by within_limits); else the
+    // answer stays as it is.
+    if (ctx.exact_limits && p.integer("tighten") == 1 && left() >= 1 &&
+        problem.acceptable(best.data()) && problem.within_limits(best.data(), max_alpha).x.empty()) {
+      const std::unique_ptr<Problem> tight = on().tightened();
+      if (tight) {
+        Result r = local->minimize(*tight, options(&best, left(), ctx.seed + 7919 * stream++, true));
+        r.view.reset();  // a view of `tight`
+        const Problem::Retimed k = std::isfinite(r.f) && problem.acceptable(r.x.data())
+                                       ? problem.within_limits(r.x.data(), max_alpha)
+                                       : Problem::Retimed{};
+        if (!k.x.empty()) {
+          best = k.x;
+          best_f = r.f;
+          retimed = "; tightened: SLSQP's exact rounds with tighter torque limits keep "
+                    "the limits on the dense grid (" + r.message + ")" +
+                    (k.alpha > 1 ? "; " + retimed_said(k.alpha) : std::string());
+        } else {
+          retimed += "; tightened: SLSQP's answer with tighter torque limits does not keep "
+                     "the limits either, not taken (" + r.message + ")";
+        }
+        r.solver = "nlopt:LD_SLSQP";
+        out.stages.push_back(std::move(r));
       }
     }
     out.x = best;

@@ -116,6 +116,15 @@ class Problem {
     double alpha = 1;
   };
   virtual Retimed within_limits(const double* x, double max_alpha) const { return {}; }
+  // A view of this problem whose smooth form keeps its limits with a
+  // relative margin to spare that the problem chooses just beyond its
+  // exchange rounds' precision, at its samples, at the rows it has and at
+  // the rows its rounds add, and whose rounds add a row wherever a point is
+  // over the tightened limit. Its fitness, acceptable() and verification are
+  // this problem's. For a last solve where a solver's precision leaves the
+  // answer over a limit and no retiming keeps it (within_limits). Charged
+  // to this problem like an exchange() view. Default: null (no such view).
+  virtual std::unique_ptr<Problem> tightened() const { return nullptr; }
 
   // The exchange method for semi-infinite constraints. A smooth form whose
   // constraints sample a condition meant to hold everywhere (the trajectory

@@ -39,6 +39,11 @@ inline constexpr double kDeadlineTolerance = 1e-6;
 // precision of a constrained solver, not only within the dense check's
 // tolerance (TrajectoryProblem::exchange_points).
 inline constexpr double kExchangeTorqueSlack = 1e-5;
+// The relative margin of TrajectoryProblem::tightened(): three times the
+// exchange method's slack, so that its rounds add a row wherever |tau| /
+// tau_max exceeds (1 - 3e-5)(1 + 1e-5), about 1 - 2e-5: twice the slack
+// under the limit itself.
+inline constexpr double kTightenedTorqueMargin = 3 * kExchangeTorqueSlack;
 
 struct Scenario {
   std::string name;

@@ -277,8 +277,17 @@ TrajectoryProblem::TrajectoryProblem(const TrajectoryProblem& base,
       lower_(base.lower_),
       upper_(base.upper_),
       points_(std::move(points)),
-      round_(round) {
+      round_(round),
+      limit_scale_(base.limit_scale_) {
   charge_to(charge);
+}
+
+std::unique_ptr<Problem> TrajectoryProblem::tightened() const {
+  const double margin = kTightenedTorqueMargin;
+  std::unique_ptr<TrajectoryProblem> view(new TrajectoryProblem(*this, points_, round_, *this));
+  view->scenario_.torque_margin = 1.0 - (1.0 - scenario_.torque_margin) * (1.0 - margin);
+  view->limit_scale_ = limit_scale_ * (1.0 - margin);
+  return view;
 }
 
 template <typename T>
@@ -341,7 +350,7 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x,
       k = 1;  // a via point is the previous segment's last sample
     }
     for (int i = 0; i < n; ++i)
-      g[i][k] = std::abs(st.tau[i]) / s.robot.torque_limits[i] - (1.0 + slack);
+      g[i][k] = std::abs(st.tau[i]) / (limit_scale_ * s.robot.torque_limits[i]) - (1.0 + slack);
     for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int l, double d2) {
       g[n + o * n + l][k] = s.clearance_tolerance - (std::sqrt(d2) - ob.radius);
     });

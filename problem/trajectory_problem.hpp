@@ -150,6 +150,11 @@ class TrajectoryProblem final : public Problem {
   // polynomials are fixed by positions, velocities and accelerations at
   // their ends, which scale alike). Empty if a gene leaves its bounds.
   std::vector<double> time_scaled(const double* x, double alpha) const;
+  // Problem::tightened: the torque limits tightened by kTightenedTorqueMargin
+  // (smooth.torque_margin m becomes 1 - (1 - m)(1 - kTightenedTorqueMargin)),
+  // the same added points and round, and exchange_points measures |tau_i|
+  // against the tightened limit; the same scenario otherwise.
+  std::unique_ptr<Problem> tightened() const override;
   // How many exchange() steps made this problem (0: not a view).
   int exchange_round() const { return round_; }
 
@@ -222,6 +227,9 @@ class TrajectoryProblem final : public Problem {
   std::vector<double> lower_, upper_;
   std::vector<ConstraintPoint> points_;
   int round_ = 0;
+  // The factor on the torque limits of exchange_points' test: the product
+  // of (1 - margin) of the tightened() views this one descends from.
+  double limit_scale_ = 1.0;
 };
 
 }  // namespace armplan

@@ -508,3 +508,101 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
   validate(weak, "test");
   EXPECT_TRUE(TrajectoryProblem(weak).within_limits(opt.data(), 2.0).x.empty());
 }
+
+// Problem::tightened (TrajectoryProblem: the torque limits 3e-5 tighter, for
+// the hybrid's last solve where an answer is over a limit that no slowing
+// keeps). The construction: the sampled optimum on a robot whose every
+// torque limit is its dense-grid peak / (1 - 1e-5), so the peak ratio is
+// 1 - 1e-5: within the limits, and over the tightened limits by more than
+// the rounds' slack. Oracle: the plain problem's rows and the brute-force
+// scan. The view: the same objective, fitness, verification and clearance
+// rows; torque rows (ratio / (1 - 3e-5))^2 - 1 at the samples and at the
+// points its rounds add; its exact rounds add the grid's worst point of
+// every torque row off the criteria samples (the plain problem's add none
+// there), and their rows are tightened too; every call is charged to the
+// problem.
+TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
+  const std::vector<double>& x = sampled_optimum();
+  Scenario s = coarse(2000, 10);
+  {
+    const TrajectoryProblem plain(s);
+    const Grid g = scan(plain, x.data(), 0);
+    for (int j = 0; j < s.robot.dof(); ++j) {
+      double ratio = 0;
+      for (const std::vector<double>& row : g.excess) ratio = std::max(ratio, row[j] + 1);
+      s.robot.torque_limits[j] *= ratio / (1 - 1e-5);
+    }
+    validate(s, "test");
+  }
+  const TrajectoryProblem q(s);
+  const double m = kTightenedTorqueMargin;
+  EXPECT_DOUBLE_EQ(m, 3e-5);
+  const std::unique_ptr<Problem> view = q.tightened();
+  ASSERT_TRUE(view);
+  const auto* tq = dynamic_cast<const TrajectoryProblem*>(view.get());
+  ASSERT_TRUE(tq);
+  EXPECT_NEAR(tq->scenario().torque_margin, m, 1e-15);
+  EXPECT_EQ(tq->added_points(), q.added_points());
+  const Verification vq = q.verify(x.data()), vt = tq->verify(x.data());
+  EXPECT_NEAR(vq.peak_torque_ratio, 1 - 1e-5, 1e-12);
+  EXPECT_EQ(vt.peak_torque_ratio, vq.peak_torque_ratio);
+  EXPECT_EQ(tq->criteria(x.data()).fitness, q.criteria(x.data()).fitness);
+  // Rows at the samples.
+  const int n = s.robot.dof(), rows = q.num_constraints();
+  ASSERT_EQ(view->num_constraints(), rows);
+  double f0, f1;
+  std::vector<double> c0(rows), c1(rows);
+  q.smooth(x.data(), &f0, nullptr, c0.data(), nullptr);
+  view->smooth(x.data(), &f1, nullptr, c1.data(), nullptr);
+  EXPECT_EQ(f0, f1);
+  int torque_rows = 0;
+  for (int r = 0; r < rows; ++r) {
+    if (q.constraint_layout().describe(r).block == ConstraintLayout::Block::torque) {
+      EXPECT_NEAR(c1[r], (c0[r] + 1) / ((1 - m) * (1 - m)) - 1, 1e-12) << r;
+      ++torque_rows;
+    } else {
+      EXPECT_EQ(c1[r], c0[r]) << r;
+    }
+  }
+  EXPECT_EQ(torque_rows, q.criteria_samples() * n);
+  // The exact rounds: the plain problem's add only the clearance points (no
+  // torque row is over 1 + 1e-5); the view's also every torque row's worst
+  // grid point over (1 - m)(1 + 1e-5), by the brute-force check.
+  for (const ConstraintPoint& c : q.exchange_points(x.data(), true)) {
+    const int k = static_cast<int>(std::lround(c.u * (s.verify_samples_per_segment - 1)));
+    const Grid g = scan(q, x.data(), kExchangeTorqueSlack);
+    for (size_t i = 0; i < g.k.size(); ++i)
+      if (g.segment[i] == c.segment && g.k[i] == k)
+        for (int j = 0; j < n; ++j) EXPECT_LT(g.excess[i][j], 0);
+  }
+  const int plain_rows = check_added_points(q, x, true, kExchangeTorqueSlack);
+  const int tight_rows = check_added_points(*tq, x, true, (1 - m) * (1 + kExchangeTorqueSlack) - 1);
+  // (check_added_points: every failing row's worst point off the criteria
+  // samples is added; the clearance rows fail alike in both, so the extra
+  // ones are torque rows; a joint whose peak is at a sample has its row.)
+  EXPECT_GT(tight_rows, plain_rows);
+  const std::unique_ptr<Problem> round = view->exchange(x.data(), true);
+  ASSERT_TRUE(round);
+  const auto* tr = dynamic_cast<const TrajectoryProblem*>(round.get());
+  ASSERT_TRUE(tr);
+  EXPECT_NEAR(tr->scenario().torque_margin, m, 1e-15);
+  const std::vector<ConstraintPoint>& pts = tr->added_points();
+  std::vector<double> c2(round->num_constraints());
+  round->smooth(x.data(), &f1, nullptr, c2.data(), nullptr);
+  const Grid g = scan(q, x.data(), 0);
+  const int N = s.verify_samples_per_segment, per = q.constraint_layout().per_sample();
+  for (size_t j = 0; j < pts.size(); ++j) {
+    const int k = static_cast<int>(std::lround(pts[j].u * (N - 1)));
+    size_t i = 0;
+    while (!(g.segment[i] == pts[j].segment && g.k[i] == k)) ++i;
+    for (int r = 0; r < n; ++r) {
+      const double ratio = (g.excess[i][r] + 1) / (1 - m);
+      EXPECT_NEAR(c2[rows + j * per + r], ratio * ratio - 1, 1e-9) << "point " << j << ", joint " << r;
+    }
+  }
+  // Charged to the problem.
+  const EvalCounts before = q.counts();
+  view->fitness(x.data());
+  round->smooth(x.data(), &f1, nullptr, c2.data(), nullptr);
+  EXPECT_EQ(q.counts() - before, (EvalCounts{1, 1, 0, 1, 0}));
+}

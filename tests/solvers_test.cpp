@@ -679,7 +679,7 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
     return r;
   };
   const std::unique_ptr<Optimizer> off = default_registry().create("hybrid");
-  off->configure({{"max_retime", "1"}});
+  off->configure({{"max_retime", "1"}, {"tighten", "0"}});
   const Result before = off->minimize(p, o);
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
@@ -693,6 +693,45 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   EXPECT_EQ(r.calls.total(), before.calls.total());  // the step calls nothing
   const Criteria a = p.criteria(before.x.data()), b = p.criteria(r.x.data());
   EXPECT_NEAR(b.fitness - a.fitness, (slower.alpha - 1) * a.t_T, 1e-9);
+}
+
+// Step 7: an answer over a torque limit that no slowing brings under it
+// (payload/x2/1, seed 1, budget 4,000: with the step off the answer is over
+// by about 1e-5 and within_limits finds no factor, the premise, checked;
+// gravity holds its peak) is solved once more by SLSQP's exact rounds on the
+// tightened view (Problem::tightened). The answer keeps every limit on the
+// dense grid (scanned here), is verified, is that last stage's, whose calls
+// are all the calls it adds, and its fitness is within 1e-4 relative of the
+// answer before (the limits move by 3e-5).
+TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
+  const TrajectoryProblem p(suite_instance("payload/x2/1"));
+  RunOptions o;
+  o.seed = 1;
+  o.threads = 1;
+  o.budget = 4000;
+  auto peak = [&](const std::vector<double>& x) {
+    double r = 0;
+    for (const Sample& smp : p.dense_samples(x.data()))
+      for (int i = 0; i < p.scenario().robot.dof(); ++i)
+        r = std::max(r, std::abs(smp.tau[i]) / p.scenario().robot.torque_limits[i]);
+    return r;
+  };
+  const std::unique_ptr<Optimizer> off = default_registry().create("hybrid");
+  off->configure({{"tighten", "0"}});
+  const Result before = off->minimize(p, o);
+  ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
+  ASSERT_TRUE(p.verify(before.x.data()).feasible);
+  ASSERT_TRUE(p.within_limits(before.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
+  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  EXPECT_LE(peak(r.x), 1.0) << r.message;
+  EXPECT_TRUE(p.verify(r.x.data()).feasible);
+  EXPECT_NE(r.message.find("tightened: SLSQP's exact rounds"), std::string::npos) << r.message;
+  ASSERT_EQ(r.stages.size(), before.stages.size() + 1);
+  EXPECT_EQ(r.x, r.stages.back().x);
+  EXPECT_EQ(r.calls.total() - before.calls.total(), r.stages.back().calls.total());
+  EXPECT_LE(r.calls.total(), o.budget);
+  const double fa = p.criteria(before.x.data()).fitness, fb = p.criteria(r.x.data()).fitness;
+  EXPECT_NEAR(fb, fa, 1e-4 * fa);
 }
 
 // A verified point beats an unverified one whatever their fitness; among
