@@ -277,9 +277,8 @@ class Hybrid final : public Optimizer {
     // exact rounds once more from it, on the view whose limits are tightened
     // just beyond the rounds' precision (Problem::tightened; the trajectory
     // problem: by 3e-5, so that its rows are added 2e-5 under the limit).
-    // Taken if that answer is verified and
-    // keeps the limits (itself, or slowed by within_limits); else the
-    // answer stays as it is.
+    // Taken if that answer is verified and keeps the limits (itself, or
+    // slowed by within_limits); else the answer stays as it is.
     if (ctx.exact_limits && p.integer("tighten") == 1 && left() >= 1 &&
         problem.acceptable(best.data()) && problem.within_limits(best.data(), max_alpha).x.empty()) {
       const std::unique_ptr<Problem> tight = on().tightened();

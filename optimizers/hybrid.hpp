@@ -28,7 +28,13 @@
 //  6. if the answer is still over a torque limit on the dense grid (by less
 //     than the check's tolerance), the same path slowed by the smallest
 //     factor up to max_retime (1.01) that keeps the limits
-//     (Problem::within_limits, dynamic time scaling; no problem call).
+//     (Problem::within_limits, dynamic time scaling; no problem call);
+//  7. if no slowing keeps it (gravity holds the peak, so the dynamic part a
+//     slower traversal scales down is not what exceeds the limit), SLSQP's
+//     exact rounds once more from it with what budget is left, on the view
+//     whose torque limits are tightened just beyond the rounds' precision
+//     (Problem::tightened: 3e-5), taken if that answer is verified and
+//     keeps the limits (`tighten`, default 1; 0: off).
 // Every local run is a counted run on the same problem, with the exchange
 // method for the semi-infinite constraints (Optimizer::minimize); with
 // share_rows (default 1) on a view with every exchange row the runs before
