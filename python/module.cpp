@@ -575,6 +575,28 @@ PYBIND11_MODULE(_core, m) {
              const std::vector<double> x = p.point(a);
              return p.get().acceptable(x.data());
            })
+      .def("within_limits",
+           [](const PyProblem& p, const Array& a, double max_alpha) -> py::object {
+             const std::vector<double> x = p.point(a);
+             if (!(max_alpha >= 1 && std::isfinite(max_alpha)))
+               throw InputError("within_limits: max_alpha must be a finite number >= 1, got " +
+                                std::to_string(max_alpha));
+             const Problem::Retimed r = p.get().within_limits(x.data(), max_alpha);
+             if (r.x.empty()) return py::none();
+             return py::make_tuple(to_array(r.x), r.alpha);
+           },
+           py::arg("x"), py::arg("max_alpha") = 1.01)
+      .def("time_scaled",
+           [](const PyProblem& p, const Array& a, double alpha) -> py::object {
+             const std::vector<double> x = p.point(a);
+             if (!(alpha > 0 && std::isfinite(alpha)))
+               throw InputError("time_scaled: alpha must be a finite number > 0, got " +
+                                std::to_string(alpha));
+             const std::vector<double> y = p.trajectory().time_scaled(x.data(), alpha);
+             if (y.empty()) return py::none();
+             return to_array(y);
+           },
+           py::arg("x"), py::arg("alpha"))
       .def_property_readonly("counts", &PyProblem::counts)
       .def("start_log", &PyProblem::start_log)
       .def("stop_log", &PyProblem::stop_log);

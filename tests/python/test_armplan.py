@@ -334,3 +334,40 @@ def test_the_reference_blas_lapack_is_loaded_or_its_absence_is_warned(soname):
         assert f"RuntimeWarning: armplan: this process uses the {soname} in {after[0]}" in said, said
     else:
         assert f"uses the {soname}" not in said, said
+
+
+def test_within_limits_is_the_hybrids_last_step_and_a_slower_traversal(tmp_path):
+    """within_limits on the CLI hybrid's answer without its last steps
+    (arms/n3/1, seed 1, budget 6000; --param max_retime=1 --param tighten=0:
+    over a torque limit, the premise) is the CLI's answer with them, bit for
+    bit; time_scaled against the closed form of a slower traversal (t_T x
+    alpha, the same f_q and f_c, the fitness + (alpha - 1) t_T); minimality:
+    1e-7 less slowing does not keep the limits."""
+    runs = {}
+    for tag, params in (("off", ["--param", "max_retime=1", "--param", "tighten=0"]), ("on", [])):
+        r = cli("solve", "--scenario", "arms/n3/1", "--solver", "hybrid", "--seed", "1",
+                "--budget", "6000", "--threads", "1", *params, "--out", str(tmp_path / tag))
+        assert r.returncode == 0, r.stderr
+        runs[tag] = json.loads((tmp_path / tag / "solution.json").read_text())
+    p = armplan.Problem(armplan.Scenario.load("arms/n3/1"))
+    before, after = np.array(runs["off"]["x"]), np.array(runs["on"]["x"])
+    assert runs["off"]["verification"]["peak_torque_ratio"] > 1 + 1e-6  # the premise
+    assert "retimed" in runs["on"]["message"]
+    y, alpha = p.within_limits(before)
+    assert 1 < alpha <= 1.01
+    assert np.array_equal(y, after)
+    assert p.verify(y)["peak_torque_ratio"] <= 1
+    assert p.verify(p.time_scaled(before, alpha * (1 - 1e-7)))["peak_torque_ratio"] > 1
+    a, b = p.criteria(before), p.criteria(p.time_scaled(before, alpha))
+    assert b["t_T"] == pytest.approx(alpha * a["t_T"], rel=1e-12)
+    assert b["f_q"] == pytest.approx(a["f_q"], rel=1e-9)
+    assert b["f_c"] == pytest.approx(a["f_c"], rel=1e-9)
+    assert b["fitness"] - a["fitness"] == pytest.approx((alpha - 1) * a["t_T"], abs=1e-9)
+    kept, one = p.within_limits(y)                 # within the limits: itself
+    assert np.array_equal(kept, y) and one == 1
+    assert p.within_limits(before, max_alpha=1 + 1e-6) is None
+    assert p.time_scaled(before, 100.0) is None    # a segment time past its bound
+    with pytest.raises(armplan.InputError, match="max_alpha must be a finite number >= 1, got 0.5"):
+        p.within_limits(before, max_alpha=0.5)
+    with pytest.raises(armplan.InputError, match="alpha must be a finite number > 0"):
+        p.time_scaled(before, float("nan"))
