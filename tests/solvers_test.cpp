@@ -659,6 +659,33 @@ TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
   }
 }
 
+namespace {
+
+// The largest |tau_i| / tau_i,max of x on p's dense grid, by a scan of its
+// dense samples written here (the retiming tests' oracle).
+double dense_peak(const TrajectoryProblem& p, const std::vector<double>& x) {
+  double r = 0;
+  for (const Sample& smp : p.dense_samples(x.data()))
+    for (int i = 0; i < p.scenario().robot.dof(); ++i)
+      r = std::max(r, std::abs(smp.tau[i]) / p.scenario().robot.torque_limits[i]);
+  return r;
+}
+RunOptions one_thread_run(long budget) {
+  RunOptions o;
+  o.seed = 1;
+  o.threads = 1;
+  o.budget = budget;
+  return o;
+}
+Result hybrid_with(const TrajectoryProblem& p, const RunOptions& o,
+                   const std::map<std::string, std::string>& params) {
+  const std::unique_ptr<Optimizer> h = default_registry().create("hybrid");
+  h->configure(params);
+  return h->minimize(p, o);
+}
+
+}  // namespace
+
 // The hybrid's last step (max_retime): where its exact rounds leave the
 // answer over a torque limit by less than the dense check's tolerance, the
 // answer is that point's path slowed by within_limits' factor, bit for bit,
@@ -667,20 +694,9 @@ TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
 // without the step is over by about 1e-4 (the premise, checked).
 TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   const TrajectoryProblem p(suite_instance("arms/n3/1"));
-  RunOptions o;
-  o.seed = 1;
-  o.threads = 1;
-  o.budget = 6000;
-  auto peak = [&](const std::vector<double>& x) {
-    double r = 0;
-    for (const Sample& smp : p.dense_samples(x.data()))
-      for (int i = 0; i < p.scenario().robot.dof(); ++i)
-        r = std::max(r, std::abs(smp.tau[i]) / p.scenario().robot.torque_limits[i]);
-    return r;
-  };
-  const std::unique_ptr<Optimizer> off = default_registry().create("hybrid");
-  off->configure({{"max_retime", "1"}, {"tighten", "0"}});
-  const Result before = off->minimize(p, o);
+  const RunOptions o = one_thread_run(6000);
+  auto peak = [&](const std::vector<double>& x) { return dense_peak(p, x); };
+  const Result before = hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   const Result r = run_spec(default_registry(), "hybrid", p, o);
@@ -705,20 +721,9 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
 // answer before (the limits move by 3e-5).
 TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
   const TrajectoryProblem p(suite_instance("payload/x2/1"));
-  RunOptions o;
-  o.seed = 1;
-  o.threads = 1;
-  o.budget = 4000;
-  auto peak = [&](const std::vector<double>& x) {
-    double r = 0;
-    for (const Sample& smp : p.dense_samples(x.data()))
-      for (int i = 0; i < p.scenario().robot.dof(); ++i)
-        r = std::max(r, std::abs(smp.tau[i]) / p.scenario().robot.torque_limits[i]);
-    return r;
-  };
-  const std::unique_ptr<Optimizer> off = default_registry().create("hybrid");
-  off->configure({{"tighten", "0"}});
-  const Result before = off->minimize(p, o);
+  const RunOptions o = one_thread_run(4000);
+  auto peak = [&](const std::vector<double>& x) { return dense_peak(p, x); };
+  const Result before = hybrid_with(p, o, {{"tighten", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   ASSERT_TRUE(p.within_limits(before.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
