@@ -568,12 +568,13 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
   // The exact rounds: the plain problem's add only the clearance points (no
   // torque row is over 1 + 1e-5); the view's also every torque row's worst
   // grid point over (1 - m)(1 + 1e-5), by the brute-force check.
+  const Grid plain = scan(q, x.data(), kExchangeTorqueSlack);
   for (const ConstraintPoint& c : q.exchange_points(x.data(), true)) {
     const int k = static_cast<int>(std::lround(c.u * (s.verify_samples_per_segment - 1)));
-    const Grid g = scan(q, x.data(), kExchangeTorqueSlack);
-    for (size_t i = 0; i < g.k.size(); ++i)
-      if (g.segment[i] == c.segment && g.k[i] == k)
-        for (int j = 0; j < n; ++j) EXPECT_LT(g.excess[i][j], 0);
+    for (size_t i = 0; i < plain.k.size(); ++i) {
+      if (plain.segment[i] != c.segment || plain.k[i] != k) continue;
+      for (int j = 0; j < n; ++j) EXPECT_LT(plain.excess[i][j], 0);
+    }
   }
   const int plain_rows = check_added_points(q, x, true, kExchangeTorqueSlack);
   const int tight_rows = check_added_points(*tq, x, true, (1 - m) * (1 + kExchangeTorqueSlack) - 1);
