@@ -260,15 +260,18 @@ class Hybrid final : public Optimizer {
       return std::string("retimed: the same path ") + a +
              " times slower keeps the torque limits on the dense grid";
     };
+    // (With max_retime 1, within_limits only says whether the answer keeps
+    // the limits: empty if not, for step 7.)
     const double max_alpha = std::max(1.0, p.real("max_retime"));
+    const Problem::Retimed slowed =
+        ctx.exact_limits ? problem.within_limits(best.data(), max_alpha) : Problem::Retimed{};
     if (ctx.exact_limits && max_alpha > 1) {
-      const Problem::Retimed r = problem.within_limits(best.data(), max_alpha);
-      if (r.x.empty()) {
+      if (slowed.x.empty()) {
         retimed = "; not retimed (no slowing up to " + std::to_string(max_alpha) +
                   " keeps the torque limits)";
-      } else if (r.alpha > 1) {
-        best = r.x;
-        retimed = "; " + retimed_said(r.alpha);
+      } else if (slowed.alpha > 1) {
+        best = slowed.x;
+        retimed = "; " + retimed_said(slowed.alpha);
       }
     }
     // 7. Where the answer is verified but still over a torque limit that no
@@ -279,8 +282,8 @@ class Hybrid final : public Optimizer {
     // problem: by 3e-5, so that its rows are added 2e-5 under the limit).
     // Taken if that answer is verified and keeps the limits (itself, or
     // slowed by within_limits); else the answer stays as it is.
-    if (ctx.exact_limits && p.integer("tighten") == 1 && left() >= 1 &&
-        problem.acceptable(best.data()) && problem.within_limits(best.data(), max_alpha).x.empty()) {
+    if (ctx.exact_limits && p.integer("tighten") == 1 && left() >= 1 && slowed.x.empty() &&
+        problem.acceptable(best.data())) {
       const std::unique_ptr<Problem> tight = on().tightened();
       if (tight) {
         Result r = local->minimize(*tight, options(&best, left(), ctx.seed + 7919 * stream++, true));
