@@ -357,9 +357,13 @@ std::vector<Job> pending(const Config& c, const std::vector<RunRecord>& done) {
 
 // Per-call time of each kind on one instance, relative to a paper-fitness
 // call: 20 points uniform in the bounds whose final posture is reachable (an
-// unreachable one ends the fitness early and would flatter it), each kind
-// timed over them 3 times, the fastest of the 3 taken (the least disturbed by
-// the shared machine).
+// unreachable one ends the fitness early and would flatter it). One untimed
+// pass of every kind first (the first calls of a bench touch cold code and
+// data), then 15 rounds, each timing the three kinds one after the other
+// over the 20 points, and each kind's fastest round taken (the least
+// disturbed by the shared machine). Interleaved, a disturbance or a clock
+// change that lasts a while falls on every kind alike instead of on one
+// kind's rounds only, so it does not move the ratios.
 CostWeights measure_cost(const Scenario& scenario) {
   const TrajectoryProblem p(scenario);
   Rng rng(7);
@@ -373,23 +377,21 @@ CostWeights measure_cost(const Scenario& scenario) {
   const int m = p.num_constraints(), n = p.dimension();
   std::vector<double> g(n), c(m), J(static_cast<size_t>(m) * n);
   double f = 0;
-  auto fastest = [&](const std::function<void(const std::vector<double>&)>& call) {
-    double best = INFINITY;
-    for (int rep = 0; rep < 3; ++rep) {
+  const std::function<void(const std::vector<double>&)> kinds[3] = {
+      [&](const std::vector<double>& x) { f += p.fitness(x.data()); },
+      [&](const std::vector<double>& x) { p.smooth(x.data(), &f, nullptr, c.data(), nullptr); },
+      [&](const std::vector<double>& x) { p.smooth(x.data(), &f, g.data(), c.data(), J.data()); }};
+  for (const auto& call : kinds)
+    for (const auto& x : xs) call(x);
+  double fastest[3] = {INFINITY, INFINITY, INFINITY};
+  for (int round = 0; round < 15; ++round)
+    for (int k = 0; k < 3; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      for (const auto& x : xs) call(x);
-      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      for (const auto& x : xs) kinds[k](x);
+      fastest[k] = std::min(
+          fastest[k], std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
-    return best;
-  };
-  const double tf = fastest([&](const std::vector<double>& x) { f += p.fitness(x.data()); });
-  const double tv = fastest([&](const std::vector<double>& x) {
-    p.smooth(x.data(), &f, nullptr, c.data(), nullptr);
-  });
-  const double td = fastest([&](const std::vector<double>& x) {
-    p.smooth(x.data(), &f, g.data(), c.data(), J.data());
-  });
-  return {tv / tf, td / tf};
+  return {fastest[1] / fastest[0], fastest[2] / fastest[0]};
 }
 
 // DIR/cost_weights.json, every entry checked; none if there is no file.
