@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
+#include "problem/pinned_genes.hpp"
 #include "problem/rng.hpp"
 
 namespace armplan {
@@ -22,6 +24,18 @@ class Hybrid final : public Optimizer {
                         "share of the budget for pagmo's CMA-ES after the GA, from its own random "
                         "population, restarted with a doubled one while ten generations fit; "
                         "SLSQP refines its champions first; 0: none"),
+        ParamSpec::real("collapse_share", 0.08, 0, 0.5,
+                        "share of the budget for pagmo's DE, before the GA, on the subspace the "
+                        "problem suggests (Problem::collapsed_start: the first segment collapsed, "
+                        "the first via posture at the start's); its best is one of the GA's "
+                        "first population; 0: none"),
+        ParamSpec::integer("collapse_population", 15, 5, 100000,
+                           "the population of that search"),
+        ParamSpec::integer("collapse_variant", 6, 1, 10, "its pagmo:de variant"),
+        ParamSpec::real("collapse_F", 0.8, 0, 2, "its pagmo:de F"),
+        ParamSpec::real("collapse_CR", 0.7, 0, 1, "its pagmo:de CR"),
+        ParamSpec::text("collapse_solver", "pagmo:de", {"pagmo:de", "pagmo:sade", "pagmo:cmaes", "pagmo:pso"},
+                        "the solver of that search"),
         ParamSpec::integer("cmaes_population", 20, 5, 100000,
                            "CMA-ES's first population (doubled at each restart)"),
         ParamSpec::integer("starts", 16, 1, 1000,
@@ -71,6 +85,9 @@ class Hybrid final : public Optimizer {
     if (p.real("cmaes_share") > 0 && !registry_.contains("pagmo:cmaes"))
       throw InputError("solver 'hybrid': cmaes_share " + std::to_string(p.real("cmaes_share")) +
                        " needs pagmo:cmaes, which this build lacks (set cmaes_share=0)");
+    if (p.real("collapse_share") > 0 && !registry_.contains("pagmo:de"))
+      throw InputError("solver 'hybrid': collapse_share " + std::to_string(p.real("collapse_share")) +
+                       " needs pagmo:de, which this build lacks (set collapse_share=0)");
   }
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     const Params p = params();
@@ -124,9 +141,39 @@ class Hybrid final : public Optimizer {
       return o;
     };
 
+    // 0. The collapsed first segment (collapse_share): a global search of the
+    // subspace the problem suggests, whose best (mapped back to the whole
+    // point) is a member of the GA's first population unless the run was
+    // given a start of its own; its calls come out of the whole budget.
+    std::string collapse_said;
+    std::optional<std::vector<double>> seeded = ctx.x0;
+    const long collapse_budget = static_cast<long>(p.real("collapse_share") * budget);
+    const std::vector<Problem::Pin> pins = problem.collapsed_start();
+    if (collapse_budget >= 2 * p.integer("collapse_population") && !pins.empty() &&
+        static_cast<int>(pins.size()) < dim) {
+      const PinnedGenes sub(problem, pins);
+      std::unique_ptr<Optimizer> de = registry_.create(p.text("collapse_solver"));
+      if (p.text("collapse_solver") == "pagmo:de")
+        de->configure({{"population", std::to_string(p.integer("collapse_population"))},
+                       {"variant", std::to_string(p.integer("collapse_variant"))},
+                       {"F", std::to_string(p.real("collapse_F"))},
+                       {"CR", std::to_string(p.real("collapse_CR"))}});
+      else
+        de->configure({{"population", std::to_string(p.integer("collapse_population"))}});
+      Result c = de->minimize(sub, options(nullptr, collapse_budget, ctx.seed + 15485863));
+      c.x = sub.full(c.x);
+      consider(c);
+      if (!seeded) seeded = c.x;
+      collapse_said = "collapsed first segment (DE, " + std::to_string(sub.dimension()) +
+                      " genes): " + std::to_string(c.evaluations.fitness) + " calls, f " +
+                      std::to_string(c.f) + "; ";
+      c.solver = "pagmo:de (collapsed first segment)";
+      out.stages.push_back(std::move(c));
+    }
+
     // 1. The GA.
     const long ga_budget = std::max(1L, static_cast<long>(p.real("global_share") * budget));
-    Result g = ga->minimize(problem, options(ctx.x0 ? &*ctx.x0 : nullptr, ga_budget, ctx.seed));
+    Result g = ga->minimize(problem, options(seeded ? &*seeded : nullptr, ga_budget, ctx.seed));
     consider(g);
     std::vector<std::vector<double>> starts = g.candidates;
     if (starts.empty()) starts.push_back(g.x);
@@ -306,7 +353,7 @@ class Hybrid final : public Optimizer {
       }
     }
     out.x = best;
-    out.message = ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
+    out.message = collapse_said + ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" +
                   (reset_genes > 0 ? std::to_string(reset_genes) + " genes redrawn each"
                                    : std::to_string(far) + " far") +

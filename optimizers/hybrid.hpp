@@ -1,5 +1,13 @@
 // "hybrid": the flagship hybrid of a global search and local refinement, made
 // to find the best basin on every seed rather than the GA's nearest one:
+//  0. pagmo's DE (best/1/bin, F 0.8, CR 0.7, population 15) on a share of the
+//     budget (collapse_share, 0.08) on the subspace the problem suggests,
+//     Problem::collapsed_start (for the trajectory problem the first segment
+//     collapsed: the first via posture pinned at the start posture, t_1 at
+//     its lower bound; the view is PinnedGenes): the best known answers of
+//     most obstacle instances lie next to it and the stages below rarely
+//     land there (bench/README.md); its best is a member of the GA's first
+//     population;
 //  1. the paper's GA on a share of the budget (global_share, 0.3), then
 //     pagmo's CMA-ES on another (cmaes_share, 0.2) from its own random
 //     population, restarted with a doubled population whenever it stops

@@ -4,6 +4,7 @@ add_library(armplan_problem
   numbers.cpp
   files.cpp
   problem.cpp
+  pinned_genes.cpp
   evaluation_log.cpp
   workers.cpp
   robot.cpp

@@ -126,6 +126,20 @@ class Problem {
   // to this problem like an exchange() view. Default: null (no such view).
   virtual std::unique_ptr<Problem> tightened() const { return nullptr; }
 
+  // Genes pinned to values: a subspace the problem suggests a global search
+  // try on its own (PinnedGenes is the view that searches it).
+  struct Pin {
+    int gene = 0;
+    double value = 0;
+  };
+  // For the trajectory problem the first segment collapsed: the first via
+  // posture pinned at the start posture and the first segment time at its
+  // lower bound, so the rest of the motion starts, almost at once, with the
+  // first via point's velocity. The best known answers of the obstacle
+  // instances lie next to it, where the global stages rarely land
+  // (bench/README.md). Default: none.
+  virtual std::vector<Pin> collapsed_start() const { return {}; }
+
   // The exchange method for semi-infinite constraints. A smooth form whose
   // constraints sample a condition meant to hold everywhere (the trajectory
   // problem: torque and clearance at every instant, sampled at the criteria
@@ -187,6 +201,7 @@ class Problem {
   friend class EvaluationLog;
   friend class LogScope;
   friend class LogAccess;
+  friend class PinnedGenes;  // evaluates its base problem's point, counted once (as the view's)
   friend Score uncounted_score(const Problem& problem, const double* x);
   struct Atomic {
     std::atomic<long> fitness{0}, objective{0}, gradient{0}, constraints{0}, jacobian{0};

@@ -559,6 +559,18 @@ double TrajectoryProblem::evaluate_penalized(const double* x, Score* score) cons
   return 1e3 + c.f_f + 1e3 * c.penetration;
 }
 
+std::vector<Problem::Pin> TrajectoryProblem::collapsed_start() const {
+  if (layout_.via_points < 1) return {};
+  std::vector<Pin> pins;
+  for (int j = 0; j < layout_.joints; ++j) {
+    const double q = scenario_.start_joints[j];
+    if (!(q >= lower_[j] && q <= upper_[j])) return {};
+    pins.push_back({j, q});
+  }
+  pins.push_back({layout_.times(), lower_[layout_.times()]});
+  return pins;
+}
+
 std::vector<double> TrajectoryProblem::time_scaled(const double* x, double alpha) const {
   std::vector<double> y(x, x + dimension());
   for (int i = layout_.velocities(); i < layout_.times(); ++i) y[i] /= alpha;

@@ -155,6 +155,10 @@ class TrajectoryProblem final : public Problem {
   // the same added points and round, and exchange_points measures |tau_i|
   // against the tightened limit; the same scenario otherwise.
   std::unique_ptr<Problem> tightened() const override;
+  // Problem::collapsed_start: the first via point's angles (genes 0 .. n-1)
+  // pinned at the start posture, the first segment time at its lower bound;
+  // none if a start angle is outside the via angles' bounds.
+  std::vector<Pin> collapsed_start() const override;
   // How many exchange() steps made this problem (0: not a view).
   int exchange_round() const { return round_; }
 

@@ -17,6 +17,8 @@
 #include "adapters/solvers.hpp"
 #include "optimizers/chain.hpp"
 #include "problem/evaluation_log.hpp"
+#include "problem/pinned_genes.hpp"
+#include "problem/rng.hpp"
 #include "problem/robot.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
@@ -606,4 +608,114 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
   view->fitness(x.data());
   round->smooth(x.data(), &f1, nullptr, c2.data(), nullptr);
   EXPECT_EQ(q.counts() - before, (EvalCounts{1, 1, 0, 1, 0}));
+}
+
+// The collapsed first segment (TrajectoryProblem::collapsed_start) and the
+// view that searches it (PinnedGenes): the pins are the first via point's
+// angles at the start posture and t_1 at its lower bound, so the arm is at
+// the start posture, its tip at the start's, when the first segment ends
+// (the dense grid's sample at t_1); the view's fitness, penalized fitness
+// and smooth form are a second problem's at the full point (its gradient
+// and Jacobian the free genes' columns of that problem's), and every call
+// is counted on the base problem once.
+TEST(PinnedGenes, CollapsedStartIsTheStartPostureAndTheViewIsTheProblemCountedOnce) {
+  for (const std::string& name : {std::string("obstacles/k3/5"), std::string("via/m2-free/1")}) {
+    SCOPED_TRACE(name);
+    const Scenario s = suite_instance(name);
+    const TrajectoryProblem p(s), oracle(s);
+    const std::vector<Problem::Pin> pins = p.collapsed_start();
+    const int n = static_cast<int>(s.start_joints.size());
+    ASSERT_EQ(static_cast<int>(pins.size()), n + 1);
+    for (int j = 0; j < n; ++j) {
+      EXPECT_EQ(p.gene_name(pins[j].gene), "q" + std::to_string(j + 1) + (s.via_points > 1 ? "_1" : ""));
+      EXPECT_EQ(pins[j].value, s.start_joints[j]);
+    }
+    EXPECT_EQ(p.gene_name(pins[n].gene), "t1");
+    EXPECT_EQ(pins[n].value, p.lower()[pins[n].gene]);
+
+    const PinnedGenes sub(p, pins);
+    ASSERT_EQ(sub.dimension(), p.dimension() - n - 1);
+    Rng rng(11);
+    std::vector<double> z(sub.dimension()), good;
+    int reachable = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+      for (int k = 0; k < sub.dimension(); ++k) z[k] = rng.uniform(sub.lower()[k], sub.upper()[k]);
+      const std::vector<double> x = sub.full(z);
+      // The free genes in order, the pins at theirs.
+      for (int k = 0, i = 0; i < p.dimension(); ++i) {
+        const auto pin = std::find_if(pins.begin(), pins.end(), [i](const auto& q) { return q.gene == i; });
+        if (pin != pins.end()) {
+          EXPECT_EQ(x[i], pin->value);
+        } else {
+          EXPECT_EQ(x[i], z[k]);
+          EXPECT_EQ(sub.gene_name(k), p.gene_name(i));
+          EXPECT_EQ(sub.lower()[k], p.lower()[i]);
+          ++k;
+        }
+      }
+      if (!oracle.plan(x.data()).reachable) continue;
+      ++reachable;
+      // At the end of the first segment the arm is where it started.
+      const std::vector<Sample> d = oracle.dense_samples(x.data());
+      const auto at_t1 = std::min_element(d.begin(), d.end(), [&](const Sample& a, const Sample& b) {
+        return std::abs(a.t - pins[n].value) < std::abs(b.t - pins[n].value);
+      });
+      ASSERT_NEAR(at_t1->t, pins[n].value, 1e-12);
+      for (int j = 0; j < n; ++j) EXPECT_NEAR(at_t1->q[j], s.start_joints[j], 1e-12);
+      EXPECT_NEAR(at_t1->x, d.front().x, 1e-12);
+      EXPECT_NEAR(at_t1->y, d.front().y, 1e-12);
+
+      EXPECT_EQ(sub.fitness(z.data()), oracle.fitness(x.data()));
+      EXPECT_EQ(sub.penalized_fitness(z.data()), oracle.penalized_fitness(x.data()));
+      EXPECT_EQ(sub.acceptable(z.data()), oracle.acceptable(x.data()));
+      const int m = p.num_constraints(), dz = sub.dimension(), n_all = p.dimension();
+      ASSERT_EQ(sub.num_constraints(), m);
+      double F = 0, Fo = 0;
+      std::vector<double> g(dz), c(m), J(static_cast<size_t>(m) * dz), go(n_all), co(m),
+          Jo(static_cast<size_t>(m) * n_all);
+      sub.smooth(z.data(), &F, g.data(), c.data(), J.data());
+      oracle.smooth(x.data(), &Fo, go.data(), co.data(), Jo.data());
+      EXPECT_EQ(F, Fo);
+      EXPECT_EQ(c, co);
+      // The derivatives: the free genes' columns of the problem's own.
+      for (int k = 0, i = 0; i < n_all; ++i) {
+        if (std::any_of(pins.begin(), pins.end(), [i](const auto& q) { return q.gene == i; })) continue;
+        EXPECT_EQ(g[k], go[i]) << "gene " << i;
+        for (int r = 0; r < m; ++r)
+          ASSERT_EQ(J[static_cast<size_t>(r) * dz + k], Jo[static_cast<size_t>(r) * n_all + i])
+              << "row " << r << ", gene " << i;
+        ++k;
+      }
+      if (std::isfinite(oracle.fitness(x.data()))) good = z;
+    }
+    EXPECT_GE(reachable, 5);  // premise: the checks above ran
+    ASSERT_FALSE(good.empty()) << "premise: a point with a finite fitness";
+    z = good;
+
+    // Counted once, on the base problem and in its log.
+    EvaluationLog log(100);
+    const EvalCounts before = p.counts();
+    {
+      LogScope scope(p, log);
+      double f;
+      std::vector<double> g(sub.dimension()), c(sub.num_constraints()),
+          J(static_cast<size_t>(sub.num_constraints()) * sub.dimension());
+      sub.fitness(z.data());
+      sub.penalized_fitness(z.data());
+      sub.fitness_batch({z, z, z}, 1, Problem::BatchKernel::simd);
+      sub.smooth(z.data(), &f, nullptr, c.data(), nullptr);
+      sub.smooth(z.data(), &f, g.data(), c.data(), J.data());
+    }
+    EXPECT_EQ(p.counts() - before, (EvalCounts{5, 2, 1, 2, 1}));
+    EXPECT_EQ(log.size(), 7);
+    // The simd kernel's lanes get the full points.
+    const std::vector<double> batch = sub.fitness_batch({z, z}, 1, Problem::BatchKernel::simd);
+    const double exact = oracle.fitness(sub.full(z).data());
+    for (double b : batch) EXPECT_NEAR(b, exact, 1e-9 * (1 + std::abs(exact)));
+  }
+  // Bad pins are refused.
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  EXPECT_THROW(PinnedGenes(p, {{9, 0.0}}), std::invalid_argument);
+  EXPECT_THROW(PinnedGenes(p, {{0, 0.0}, {0, 0.1}}), std::invalid_argument);
+  EXPECT_THROW(PinnedGenes(p, {{7, 0.05}}), std::invalid_argument);  // t1 below 0.1
 }

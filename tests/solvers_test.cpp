@@ -463,7 +463,7 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
   o.seed = 5;
   o.budget = budget;
   std::unique_ptr<Optimizer> hybrid = default_registry().create("hybrid");
-  hybrid->configure({{"global_share", "0.2"}, {"cmaes_share", "0.5"}});
+  hybrid->configure({{"global_share", "0.2"}, {"cmaes_share", "0.5"}, {"collapse_share", "0"}});
   const Result r = hybrid->minimize(p, o);
   ASSERT_GE(r.stages.size(), 3u);
   EXPECT_EQ(r.stages[0].solver, "ga");
@@ -617,7 +617,10 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
   o.threads = 1;
   std::unique_ptr<Optimizer> reset = default_registry().create("hybrid"),
                              near = default_registry().create("hybrid");
-  near->configure({{"reset_genes", "0"}});
+  // Without the collapsed first segment's search, which reaches that basin
+  // by another way (this test tells the hops apart).
+  reset->configure({{"collapse_share", "0"}});
+  near->configure({{"reset_genes", "0"}, {"collapse_share", "0"}});
   const Result r = reset->minimize(p, o), n = near->minimize(p, o);
   EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.message;
   EXPECT_TRUE(p.verify(n.x.data()).feasible) << n.message;
@@ -677,8 +680,12 @@ RunOptions one_thread_run(long budget) {
   o.budget = budget;
   return o;
 }
+// The hybrid with `params`, and without the collapsed first segment's
+// search unless they set it: the retiming tests' premises are seeds of the
+// hybrid before that stage, and the steps they test come after it.
 Result hybrid_with(const TrajectoryProblem& p, const RunOptions& o,
-                   const std::map<std::string, std::string>& params) {
+                   std::map<std::string, std::string> params) {
+  params.emplace("collapse_share", "0");
   const std::unique_ptr<Optimizer> h = default_registry().create("hybrid");
   h->configure(params);
   return h->minimize(p, o);
@@ -699,7 +706,7 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   const Result before = hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
-  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  const Result r = hybrid_with(p, o, {});
   const Problem::Retimed slower = p.within_limits(before.x.data(), 1.01);
   ASSERT_FALSE(slower.x.empty());
   EXPECT_EQ(r.x, slower.x) << r.message;
@@ -727,7 +734,7 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   ASSERT_TRUE(p.within_limits(before.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
-  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  const Result r = hybrid_with(p, o, {});
   EXPECT_LE(peak(r.x), 1.0) << r.message;
   EXPECT_TRUE(p.verify(r.x.data()).feasible);
   EXPECT_NE(r.message.find("tightened: SLSQP's exact rounds"), std::string::npos) << r.message;
@@ -737,6 +744,42 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
   EXPECT_LE(r.calls.total(), o.budget);
   const double fa = p.criteria(before.x.data()).fitness, fb = p.criteria(r.x.data()).fitness;
   EXPECT_NEAR(fb, fa, 1e-4 * fa);
+}
+
+// Stage 0, the collapsed first segment (collapse_share, 0.08): pagmo's DE on
+// the subspace TrajectoryProblem::collapsed_start gives (the first via
+// posture at the start's, t_1 at its 0.1 s bound), its best a member of the
+// GA's first population. On obstacles/k1/1, seed 8, the hybrid without it
+// ends 2.5% above the suite's reference (the premise, checked; the best
+// verified run of all suite benches, an independent record: its best
+// known point has t_1 = 0.1 s and the via posture at the start's), with it
+// within 1%: the basin that stage opens. The stage's point has the pins,
+// its calls are its share, and the GA's best is at least as good (it was
+// seeded with that point and keeps its best).
+TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
+  const double reference =
+      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
+          .at("obstacles/k1/1")
+          .fitness;
+  const TrajectoryProblem p(suite_instance("obstacles/k1/1"));
+  RunOptions o = one_thread_run(19000);
+  o.seed = 8;
+  const Result without = hybrid_with(p, o, {});
+  ASSERT_GT(without.f, reference * 1.02) << "the premise: the other stages miss it; "
+                                         << without.message;
+  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.message;
+  EXPECT_LE(r.f, reference * 1.01) << r.message;
+  EXPECT_GE(r.f, reference * 0.999) << "better than the reference: check the oracle";
+  ASSERT_GE(r.stages.size(), 2u);
+  const Result& c = r.stages[0];
+  EXPECT_EQ(c.solver, "pagmo:de (collapsed first segment)");
+  for (const Problem::Pin& pin : p.collapsed_start()) EXPECT_EQ(c.x[pin.gene], pin.value);
+  EXPECT_LE(c.calls.total(), static_cast<long>(0.08 * 19000));
+  EXPECT_GE(c.calls.total(), static_cast<long>(0.08 * 19000) - 15);  // its population's last generation
+  EXPECT_EQ(r.stages[1].solver, "ga");
+  EXPECT_LE(r.stages[1].f, c.f);
+  EXPECT_LE(r.calls.total(), o.budget);
 }
 
 // A verified point beats an unverified one whatever their fitness; among

@@ -62,8 +62,17 @@ class PagmoSolver final : public Optimizer {
   long default_budget(const Problem&) const override { return 16200; }
   std::vector<ParamSpec> parameters() const override {
     const long fallback = (algo_ == "cmaes" || algo_ == "xnes") ? 20 : algo_ == "gaco" ? 64 : 50;
-    return {ParamSpec::integer("population", fallback, min_population(), 1'000'000,
-                               "population size (generations: budget / population - 1)")};
+    std::vector<ParamSpec> specs = {
+        ParamSpec::integer("population", fallback, min_population(), 1'000'000,
+                           "population size (generations: budget / population - 1)")};
+    if (algo_ == "de") {
+      specs.push_back(ParamSpec::integer("variant", 2, 1, 10,
+                                         "pagmo's mutation variant: 1 best/1/exp, 2 rand/1/exp, ... "
+                                         "6 best/1/bin, 7 rand/1/bin, ... 10 rand/2/bin"));
+      specs.push_back(ParamSpec::real("F", 0.8, 0, 2, "the weight of the difference vectors"));
+      specs.push_back(ParamSpec::real("CR", 0.9, 0, 1, "the crossover probability"));
+    }
+    return specs;
   }
 
  protected:
@@ -101,7 +110,9 @@ class PagmoSolver final : public Optimizer {
   // restated here at pagmo's default values).
   pagmo::algorithm make(unsigned gens, unsigned pop) const {
     if (algo_ == "sga") return pagmo::algorithm{pagmo::sga(gens)};
-    if (algo_ == "de") return pagmo::algorithm{pagmo::de(gens)};
+    if (algo_ == "de")
+      return pagmo::algorithm{pagmo::de(gens, params().real("F"), params().real("CR"),
+                                        static_cast<unsigned>(params().integer("variant")))};
     if (algo_ == "sade") return pagmo::algorithm{pagmo::sade(gens)};
     if (algo_ == "cmaes")
       return pagmo::algorithm{pagmo::cmaes(gens, -1, -1, -1, -1, 0.5, 1e-6, 1e-6, false, true)};

@@ -344,9 +344,12 @@ def test_within_limits_is_the_hybrids_last_step_and_a_slower_traversal(tmp_path)
     alpha, the same f_q and f_c, the fitness + (alpha - 1) t_T); minimality:
     1e-7 less slowing does not keep the limits."""
     runs = {}
+    # Without the first stage (the collapsed first segment's search): the
+    # premise is a seed of the hybrid before it; the steps come after it.
+    first = ["--param", "collapse_share=0"]
     for tag, params in (("off", ["--param", "max_retime=1", "--param", "tighten=0"]), ("on", [])):
         r = cli("solve", "--scenario", "arms/n3/1", "--solver", "hybrid", "--seed", "1",
-                "--budget", "6000", "--threads", "1", *params, "--out", str(tmp_path / tag))
+                "--budget", "6000", "--threads", "1", *first, *params, "--out", str(tmp_path / tag))
         assert r.returncode == 0, r.stderr
         runs[tag] = json.loads((tmp_path / tag / "solution.json").read_text())
     p = armplan.Problem(armplan.Scenario.load("arms/n3/1"))
