@@ -85,9 +85,10 @@ class Hybrid final : public Optimizer {
     if (p.real("cmaes_share") > 0 && !registry_.contains("pagmo:cmaes"))
       throw InputError("solver 'hybrid': cmaes_share " + std::to_string(p.real("cmaes_share")) +
                        " needs pagmo:cmaes, which this build lacks (set cmaes_share=0)");
-    if (p.real("collapse_share") > 0 && !registry_.contains("pagmo:de"))
+    if (p.real("collapse_share") > 0 && !registry_.contains(p.text("collapse_solver")))
       throw InputError("solver 'hybrid': collapse_share " + std::to_string(p.real("collapse_share")) +
-                       " needs pagmo:de, which this build lacks (set collapse_share=0)");
+                       " needs " + p.text("collapse_solver") +
+                       ", which this build lacks (set collapse_share=0)");
   }
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     const Params p = params();
@@ -161,13 +162,17 @@ class Hybrid final : public Optimizer {
       else
         de->configure({{"population", std::to_string(p.integer("collapse_population"))}});
       Result c = de->minimize(sub, options(nullptr, collapse_budget, ctx.seed + 15485863));
-      c.x = sub.full(c.x);
-      consider(c);
-      if (!seeded) seeded = c.x;
-      collapse_said = "collapsed first segment (DE, " + std::to_string(sub.dimension()) +
-                      " genes): " + std::to_string(c.evaluations.fitness) + " calls, f " +
-                      std::to_string(c.f) + "; ";
-      c.solver = "pagmo:de (collapsed first segment)";
+      const std::string solver = p.text("collapse_solver");
+      if (static_cast<int>(c.x.size()) == sub.dimension()) {
+        c.x = sub.full(c.x);
+        consider(c);
+        if (!seeded) seeded = c.x;
+      }
+      collapse_said = "collapsed first segment (" + solver + ", " +
+                      std::to_string(sub.dimension()) + " genes): " +
+                      std::to_string(c.evaluations.fitness) + " calls, f " + std::to_string(c.f) +
+                      "; ";
+      c.solver = solver + " (collapsed first segment)";
       out.stages.push_back(std::move(c));
     }
 
