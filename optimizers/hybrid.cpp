@@ -34,8 +34,6 @@ class Hybrid final : public Optimizer {
         ParamSpec::integer("collapse_variant", 6, 1, 10, "its pagmo:de variant"),
         ParamSpec::real("collapse_F", 0.8, 0, 2, "its pagmo:de F"),
         ParamSpec::real("collapse_CR", 0.7, 0, 1, "its pagmo:de CR"),
-        ParamSpec::text("collapse_solver", "pagmo:de", {"pagmo:de", "pagmo:sade", "pagmo:cmaes", "pagmo:pso"},
-                        "the solver of that search"),
         ParamSpec::integer("cmaes_population", 20, 5, 100000,
                            "CMA-ES's first population (doubled at each restart)"),
         ParamSpec::integer("starts", 16, 1, 1000,
@@ -85,10 +83,9 @@ class Hybrid final : public Optimizer {
     if (p.real("cmaes_share") > 0 && !registry_.contains("pagmo:cmaes"))
       throw InputError("solver 'hybrid': cmaes_share " + std::to_string(p.real("cmaes_share")) +
                        " needs pagmo:cmaes, which this build lacks (set cmaes_share=0)");
-    if (p.real("collapse_share") > 0 && !registry_.contains(p.text("collapse_solver")))
+    if (p.real("collapse_share") > 0 && !registry_.contains("pagmo:de"))
       throw InputError("solver 'hybrid': collapse_share " + std::to_string(p.real("collapse_share")) +
-                       " needs " + p.text("collapse_solver") +
-                       ", which this build lacks (set collapse_share=0)");
+                       " needs pagmo:de, which this build lacks (set collapse_share=0)");
   }
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     const Params p = params();
@@ -153,16 +150,13 @@ class Hybrid final : public Optimizer {
     if (collapse_budget >= 2 * p.integer("collapse_population") && !pins.empty() &&
         static_cast<int>(pins.size()) < dim) {
       const PinnedGenes sub(problem, pins);
-      std::unique_ptr<Optimizer> de = registry_.create(p.text("collapse_solver"));
-      if (p.text("collapse_solver") == "pagmo:de")
-        de->configure({{"population", std::to_string(p.integer("collapse_population"))},
-                       {"variant", std::to_string(p.integer("collapse_variant"))},
-                       {"F", std::to_string(p.real("collapse_F"))},
-                       {"CR", std::to_string(p.real("collapse_CR"))}});
-      else
-        de->configure({{"population", std::to_string(p.integer("collapse_population"))}});
+      std::unique_ptr<Optimizer> de = registry_.create("pagmo:de");
+      de->configure({{"population", std::to_string(p.integer("collapse_population"))},
+                     {"variant", std::to_string(p.integer("collapse_variant"))},
+                     {"F", std::to_string(p.real("collapse_F"))},
+                     {"CR", std::to_string(p.real("collapse_CR"))}});
       Result c = de->minimize(sub, options(nullptr, collapse_budget, ctx.seed + 15485863));
-      const std::string solver = p.text("collapse_solver");
+      const std::string solver = "pagmo:de";
       if (static_cast<int>(c.x.size()) == sub.dimension()) {
         c.x = sub.full(c.x);
         consider(c);

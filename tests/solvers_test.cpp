@@ -601,16 +601,24 @@ TEST(Hybrid, ResetHopRedrawsAFewGenesUniformly) {
   EXPECT_EQ(reset_hop(x, lower, upper, 0, rng), x);
 }
 
+namespace {
+// The suite's reference fitness of an instance (suites/armplan-v1-references.json:
+// the best verified run of all suite benches, an independent record).
+double suite_reference(const std::string& instance) {
+  return bench::load_references(std::string(ARMPLAN_SOURCE_DIR) +
+                                "/suites/armplan-v1-references.json")
+      .at(instance)
+      .fitness;
+}
+}  // namespace
+
 // The reset hops in the hybrid: on payload/x3/3, seed 1, every niche and
 // CMA-ES run ends in the basin at 23.35 (+33% over the suite's reference,
 // 17.59, an independent record: the best verified run of all suite
 // benches); the near hops (reset_genes=0) stay there, the default's hops
 // that redraw 3 genes reach the reference's basin. Both verified.
 TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
-  const double reference =
-      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
-          .at("payload/x3/3")
-          .fitness;
+  const double reference = suite_reference("payload/x3/3");
   const TrajectoryProblem p(suite_instance("payload/x3/3"));
   RunOptions o;
   o.seed = 1;
@@ -757,10 +765,7 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
 // its calls are its share, and the GA's best is at least as good (it was
 // seeded with that point and keeps its best).
 TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
-  const double reference =
-      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
-          .at("obstacles/k1/1")
-          .fitness;
+  const double reference = suite_reference("obstacles/k1/1");
   const TrajectoryProblem p(suite_instance("obstacles/k1/1"));
   RunOptions o = one_thread_run(19000);
   o.seed = 8;
