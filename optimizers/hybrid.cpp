@@ -34,6 +34,11 @@ class Hybrid final : public Optimizer {
         ParamSpec::integer("collapse_variant", 6, 1, 10, "its pagmo:de variant"),
         ParamSpec::real("collapse_F", 0.8, 0, 2, "its pagmo:de F"),
         ParamSpec::real("collapse_CR", 0.7, 0, 1, "its pagmo:de CR"),
+        ParamSpec::integer("collapse_runs", 2, 1, 1000,
+                           "runs of that search at most, each with its share, another (another "
+                           "seed) only while none has found a feasible point"),
+        ParamSpec::integer("collapse_polish", 1, 0, 1,
+                           "1: that best is also the first point SLSQP refines (step 2)"),
         ParamSpec::integer("cmaes_population", 20, 5, 100000,
                            "CMA-ES's first population (doubled at each restart)"),
         ParamSpec::integer("starts", 16, 1, 1000,
@@ -68,6 +73,15 @@ class Hybrid final : public Optimizer {
                            "solved once more by SLSQP's exact rounds with the limits tightened "
                            "just beyond the rounds' precision (Problem::tightened), with what "
                            "budget is left; 0: never"),
+        ParamSpec::integer("retime_starts", 1, 0, 1,
+                           "2. a start over a torque limit is first traversed slower by the "
+                           "smallest factor up to max_retime that keeps the limits "
+                           "(Problem::within_limits; one call for its fitness), an answer "
+                           "itself and SLSQP's start; 0: never"),
+        ParamSpec::integer("keep_within", 1, 0, 1,
+                           "5b. with exact limits: the best answer of any stage that keeps the "
+                           "limits on the dense grid is the run's if the exact rounds end above "
+                           "it; 0: never"),
         ParamSpec::real("max_retime", 1.01, 1, 2,
                         "6. an answer over a torque limit on the dense grid (within the check's "
                         "tolerance) is traversed slower, by the smallest factor up to this one "
@@ -100,7 +114,21 @@ class Hybrid final : public Optimizer {
     Outcome out;
     std::vector<double> best;
     double best_f = INFINITY;
+    // With exact limits: the best answer of any stage that keeps the limits
+    // themselves on the dense grid (within_limits at alpha 1), not only
+    // within the check's tolerance. The exact rounds from the best point
+    // (step 5) may end in a worse basin than such an answer (obstacles/k3/3
+    // seed 6: 35.47 from a point 6.5e-4 over a torque limit, while stage 0
+    // had found 34.53 within the limits); then it is the run's (step 5b).
+    std::vector<double> kept;
+    double kept_f = INFINITY;
+    const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1;
     auto consider = [&](const Result& r) {
+      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
+          !problem.within_limits(r.x.data(), 1.0).x.empty()) {
+        kept = r.x;
+        kept_f = r.f;
+      }
       if (best.empty() || pick_best(problem, {{&best, best_f}, {&r.x, r.f}}) == 1) {
         best = r.x;
         best_f = r.f;
@@ -144,34 +172,55 @@ class Hybrid final : public Optimizer {
     // point) is a member of the GA's first population unless the run was
     // given a start of its own; its calls come out of the whole budget.
     std::string collapse_said;
+    long collapse_used = 0;
     std::optional<std::vector<double>> seeded = ctx.x0;
+    std::vector<std::vector<double>> collapsed;
     const long collapse_budget = static_cast<long>(p.real("collapse_share") * budget);
     const std::vector<Problem::Pin> pins = problem.collapsed_start();
     if (collapse_budget >= 2 * p.integer("collapse_population") && !pins.empty() &&
         static_cast<int>(pins.size()) < dim) {
       const PinnedGenes sub(problem, pins);
-      std::unique_ptr<Optimizer> de = registry_.create("pagmo:de");
-      de->configure({{"population", std::to_string(p.integer("collapse_population"))},
-                     {"variant", std::to_string(p.integer("collapse_variant"))},
-                     {"F", std::to_string(p.real("collapse_F"))},
-                     {"CR", std::to_string(p.real("collapse_CR"))}});
-      Result c = de->minimize(sub, options(nullptr, collapse_budget, ctx.seed + 15485863));
+      const long runs = p.integer("collapse_runs");
       const std::string solver = "pagmo:de";
-      if (static_cast<int>(c.x.size()) == sub.dimension()) {
-        c.x = sub.full(c.x);
-        consider(c);
-        if (!seeded) seeded = c.x;
+      double sub_best = INFINITY;
+      long sub_calls = 0;
+      std::vector<std::pair<double, std::vector<double>>> found;
+      for (long k = 0; k < runs && !std::isfinite(sub_best); ++k) {
+        const long calls = collapse_budget;
+        if (calls < 2 * p.integer("collapse_population")) break;
+        std::unique_ptr<Optimizer> de = registry_.create("pagmo:de");
+        de->configure({{"population", std::to_string(p.integer("collapse_population"))},
+                       {"variant", std::to_string(p.integer("collapse_variant"))},
+                       {"F", std::to_string(p.real("collapse_F"))},
+                       {"CR", std::to_string(p.real("collapse_CR"))}});
+        Result c = de->minimize(sub, options(nullptr, calls, ctx.seed + 15485863 * (k + 1)));
+        sub_calls += c.evaluations.fitness;
+        collapse_used = sub_calls;
+        if (static_cast<int>(c.x.size()) == sub.dimension()) {
+          c.x = sub.full(c.x);
+          consider(c);
+          sub_best = std::min(sub_best, c.f);
+          found.emplace_back(c.f, c.x);
+        }
+        c.solver = solver + " (collapsed first segment)";
+        out.stages.push_back(std::move(c));
       }
+      std::stable_sort(found.begin(), found.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      if (!found.empty() && !seeded) seeded = found.front().second;
+      if (p.integer("collapse_polish") == 1)
+        for (auto& f : found) collapsed.push_back(std::move(f.second));
       collapse_said = "collapsed first segment (" + solver + ", " +
-                      std::to_string(sub.dimension()) + " genes): " +
-                      std::to_string(c.evaluations.fitness) + " calls, f " + std::to_string(c.f) +
-                      "; ";
-      c.solver = solver + " (collapsed first segment)";
-      out.stages.push_back(std::move(c));
+                      std::to_string(sub.dimension()) + " genes, " + std::to_string(found.size()) +
+                      " runs): " + std::to_string(sub_calls) + " calls, f " +
+                      std::to_string(sub_best) + "; ";
     }
 
     // 1. The GA.
-    const long ga_budget = std::max(1L, static_cast<long>(p.real("global_share") * budget));
+    // (A second run of stage 0 is paid for by the GA.)
+    const long ga_budget =
+        std::max(1L, static_cast<long>(p.real("global_share") * budget) -
+                         std::max(0L, collapse_used - collapse_budget));
     Result g = ga->minimize(problem, options(seeded ? &*seeded : nullptr, ga_budget, ctx.seed));
     consider(g);
     std::vector<std::vector<double>> starts = g.candidates;
@@ -215,12 +264,32 @@ class Hybrid final : public Optimizer {
                  std::to_string(restarts) + " runs, f " +
                  std::to_string(champions.empty() ? INFINITY : champions.front().first);
     }
+    starts.insert(starts.begin(), collapsed.begin(), collapsed.end());
 
     // 2. SLSQP from each niche.
     int refined = 0;
     std::uint64_t stream = 1;
-    for (const std::vector<double>& x0 : starts) {
+    const double max_alpha = std::max(1.0, p.real("max_retime"));
+    int slowed_starts = 0;
+    for (std::vector<double> x0 : starts) {
       if (left() - reserve < 1) break;
+      // A start over a torque limit on the dense grid is traversed slower
+      // first, if that keeps the limits (retime_starts): that point is an
+      // answer itself, and SLSQP starts from it inside the limits (from the
+      // point itself it can leave the basin: obstacles/k3/2 seed 6, stage
+      // 0's 34.523, 2.2e-3 over a limit, went to 35.126; slowed 1.002
+      // times, 34.526 within the limits).
+      if (p.integer("retime_starts") == 1 && static_cast<int>(x0.size()) == dim) {
+        const Problem::Retimed w = problem.within_limits(x0.data(), max_alpha);
+        if (!w.x.empty() && w.alpha > 1) {
+          Result t;
+          t.x = w.x;
+          t.f = problem.fitness(t.x.data());
+          consider(t);
+          x0 = w.x;
+          ++slowed_starts;
+        }
+      }
       Result r = local->minimize(
           on(), options(&x0, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
       ++refined;
@@ -296,6 +365,14 @@ class Hybrid final : public Optimizer {
       r.solver = "nlopt:LD_SLSQP";
       out.stages.push_back(std::move(r));
     }
+    // 5b. The best answer within the limits, if better (see `kept`).
+    std::string kept_said;
+    if (keep_within && !kept.empty() && kept_f < best_f) {
+      kept_said = "; an earlier answer within the limits (f " + std::to_string(kept_f) +
+                  ") is better than the exact rounds' (f " + std::to_string(best_f) + "): kept";
+      best = kept;
+      best_f = kept_f;
+    }
     // 6. The same path slower, just enough to keep the torque limits on the
     // dense grid where the exact rounds left it over them by less than the
     // check's tolerance (uncounted dense scans, no problem call).
@@ -308,7 +385,6 @@ class Hybrid final : public Optimizer {
     };
     // (With max_retime 1, within_limits only says whether the answer keeps
     // the limits: empty if not, for step 7.)
-    const double max_alpha = std::max(1.0, p.real("max_retime"));
     const Problem::Retimed slowed =
         ctx.exact_limits ? problem.within_limits(best.data(), max_alpha) : Problem::Retimed{};
     if (ctx.exact_limits && max_alpha > 1) {
@@ -352,12 +428,13 @@ class Hybrid final : public Optimizer {
       }
     }
     out.x = best;
-    out.message = collapse_said + ga_said + "; SLSQP from " + std::to_string(refined) + " starts: f " +
+    out.message = collapse_said + ga_said + "; SLSQP from " + std::to_string(refined) + " starts (" +
+                  std::to_string(slowed_starts) + " slowed into the limits first): f " +
                   std::to_string(after_niches) + "; " + std::to_string(hops) + " basin hops (" +
                   (reset_genes > 0 ? std::to_string(reset_genes) + " genes redrawn each"
                                    : std::to_string(far) + " far") +
                   "), " + std::to_string(accepted) + " accepted: f " +
-                  std::to_string(after_hops) + "; " + polish_said + retimed;
+                  std::to_string(after_hops) + "; " + polish_said + kept_said + retimed;
     if (share)
       out.message += "; " +
                      std::to_string(rows ? rows->num_constraints() - problem.num_constraints() : 0) +
