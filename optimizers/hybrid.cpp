@@ -78,7 +78,7 @@ class Hybrid final : public Optimizer {
                            "smallest factor up to max_retime that keeps the limits "
                            "(Problem::within_limits; one call for its fitness), an answer "
                            "itself and SLSQP's start; 0: never"),
-        ParamSpec::integer("keep_within", 1, 0, 1,
+        ParamSpec::integer("keep_within", 1, 0, 2,
                            "5b. with exact limits: the best answer of any stage that keeps the "
                            "limits on the dense grid is the run's if the exact rounds end above "
                            "it; 0: never"),
@@ -122,12 +122,23 @@ class Hybrid final : public Optimizer {
     // had found 34.53 within the limits); then it is the run's (step 5b).
     std::vector<double> kept;
     double kept_f = INFINITY;
-    const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1;
+    const bool keep_within = ctx.exact_limits && p.integer("keep_within") >= 1;
+    const bool keep_slowed = p.integer("keep_within") == 2;
+    const double max_alpha = std::max(1.0, p.real("max_retime"));
     auto consider = [&](const Result& r) {
-      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
-          !problem.within_limits(r.x.data(), 1.0).x.empty()) {
-        kept = r.x;
-        kept_f = r.f;
+      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim) {
+        const Problem::Retimed w =
+            problem.within_limits(r.x.data(), keep_slowed ? max_alpha : 1.0);
+        if (!w.x.empty() && w.alpha == 1) {
+          kept = r.x;
+          kept_f = r.f;
+        } else if (!w.x.empty() && budget - ctx.used() >= 1) {
+          const double f = problem.fitness(w.x.data());
+          if (f < kept_f) {
+            kept = w.x;
+            kept_f = f;
+          }
+        }
       }
       if (best.empty() || pick_best(problem, {{&best, best_f}, {&r.x, r.f}}) == 1) {
         best = r.x;
@@ -269,7 +280,6 @@ class Hybrid final : public Optimizer {
     // 2. SLSQP from each niche.
     int refined = 0;
     std::uint64_t stream = 1;
-    const double max_alpha = std::max(1.0, p.real("max_retime"));
     int slowed_starts = 0;
     for (std::vector<double> x0 : starts) {
       if (left() - reserve < 1) break;
@@ -279,7 +289,8 @@ class Hybrid final : public Optimizer {
       // point itself it can leave the basin: obstacles/k3/2 seed 6, stage
       // 0's 34.523, 2.2e-3 over a limit, went to 35.126; slowed 1.002
       // times, 34.526 within the limits).
-      if (p.integer("retime_starts") == 1 && static_cast<int>(x0.size()) == dim) {
+      if (p.integer("retime_starts") == 1 && static_cast<int>(x0.size()) == dim &&
+          left() - reserve >= 2) {
         const Problem::Retimed w = problem.within_limits(x0.data(), max_alpha);
         if (!w.x.empty() && w.alpha > 1) {
           Result t;

@@ -787,6 +787,149 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
   EXPECT_LE(r.calls.total(), o.budget);
 }
 
+// Step 2's starts over a torque limit (retime_starts): the start is first
+// the same path traversed slower, just enough to keep the limits, and SLSQP
+// starts from there. paper/free, seed 1, budget 2,000, the GA given the
+// suite's reference point (the best verified run of all suite benches, 1 +
+// 2.8e-4 over a limit on the dense grid: the premise, checked) and no other
+// global stage: the GA keeps that point (checked), so it is the first start.
+// The test's own oracle for the slowed start: the genes scaled by hand (via
+// velocities / alpha, segment times x alpha), every limit kept on the dense
+// grid (scanned here) and kept by no factor 1e-6 smaller. The first SLSQP
+// answer is SLSQP's own from that start (run here with the hybrid's options),
+// and from the point itself with the step off; the slowed start is an
+// answer, so the run's is no worse.
+TEST(Hybrid, StartOverATorqueLimitIsSlowedIntoTheLimitsFirst) {
+  const std::string instance = "paper/free";
+  const TrajectoryProblem p(suite_instance(instance));
+  const std::vector<double> x0 =
+      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
+          .at(instance)
+          .x;
+  ASSERT_GT(dense_peak(p, x0), 1.0 + 1e-4) << "the premise: the start is over a limit";
+  ASSERT_TRUE(p.verify(x0.data()).feasible);
+  RunOptions o = one_thread_run(2000);
+  o.x0 = x0;
+  const std::map<std::string, std::string> alone = {{"cmaes_share", "0"}};
+  const Result on = hybrid_with(p, o, alone);
+  auto off_params = alone;
+  off_params.emplace("retime_starts", "0");
+  const Result off = hybrid_with(p, o, off_params);
+  ASSERT_EQ(on.stages.at(0).solver, "ga");
+  ASSERT_EQ(on.stages[0].x, x0) << "the premise: the GA keeps its start";
+
+  const Problem::Retimed w = p.within_limits(x0.data(), 1.01);
+  ASSERT_EQ(w.x.size(), x0.size());
+  ASSERT_GT(w.alpha, 1.0);
+  const Layout L = layout_of(p.scenario());
+  for (int i = 0; i < p.dimension(); ++i) {
+    const double by_hand = i >= L.times()        ? x0[i] * w.alpha
+                           : i >= L.velocities() ? x0[i] / w.alpha
+                                                 : x0[i];
+    EXPECT_NEAR(w.x[i], by_hand, 1e-12 * std::max(1.0, std::abs(by_hand))) << "gene " << i;
+  }
+  EXPECT_LE(dense_peak(p, w.x), 1.0);
+  EXPECT_TRUE(p.verify(w.x.data()).feasible);
+  EXPECT_GT(dense_peak(p, p.time_scaled(x0.data(), w.alpha - 1e-6)), 1.0) << "not the smallest";
+
+  auto slsqp_from = [&](const std::vector<double>& start) {
+    RunOptions so;
+    so.x0 = start;
+    so.exact_limits = false;  // the hybrid's screening runs (its polish has them)
+    so.threads = 1;
+    so.budget = 400;  // local_budget
+    so.seed = o.seed + 7919;
+    return default_registry().create("nlopt:LD_SLSQP")->minimize(p, so);
+  };
+  ASSERT_FALSE(on.candidates.empty());
+  ASSERT_FALSE(off.candidates.empty());
+  EXPECT_EQ(on.candidates[0], slsqp_from(w.x).x);
+  EXPECT_EQ(off.candidates[0], slsqp_from(x0).x);
+  EXPECT_NE(on.message.find("slowed into the limits first"), std::string::npos) << on.message;
+  EXPECT_NE(off.message.find("(0 slowed into the limits first)"), std::string::npos) << off.message;
+  EXPECT_LE(on.f, p.criteria(w.x.data()).fitness) << on.message;
+  EXPECT_LE(on.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
+}
+
+// Step 5b (keep_within): with exact limits, an answer of an earlier stage
+// that keeps every limit on the dense grid is the run's when the exact
+// rounds end above it. paper/free, seed 1, budget 2,000: the GA is given
+// the suite's reference point slowed into the limits (within_limits; the
+// test checks the limits by its own scan, and that the GA keeps the point);
+// with the step off the exact rounds end above it (the premise, checked),
+// by default the answer is that point or a better one, verified and within
+// the limits (scanned here).
+TEST(Hybrid, AnswerWithinTheLimitsOfAnEarlierStageIsKept) {
+  const std::string instance = "paper/free";
+  const TrajectoryProblem p(suite_instance(instance));
+  const std::vector<double> ref =
+      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
+          .at(instance)
+          .x;
+  const std::vector<double> slowed = p.within_limits(ref.data(), 1.01).x;
+  ASSERT_EQ(slowed.size(), ref.size());
+  ASSERT_LE(dense_peak(p, slowed), 1.0);
+  ASSERT_TRUE(p.verify(slowed.data()).feasible);
+  const double f0 = p.criteria(slowed.data()).fitness;
+  RunOptions o = one_thread_run(6000);
+  o.x0 = ref;
+  const Result off = hybrid_with(p, o, {{"cmaes_share", "0"}, {"keep_within", "0"}});
+  ASSERT_EQ(off.stages.at(0).solver, "ga");
+  ASSERT_EQ(off.stages[0].x, ref) << "the premise: the GA keeps its start";
+  ASSERT_GT(off.f, f0) << "the premise: the exact rounds end above it; " << off.message;
+  const Result on = hybrid_with(p, o, {{"cmaes_share", "0"}});
+  EXPECT_LE(on.f, f0) << on.message;
+  EXPECT_LE(dense_peak(p, on.x), 1.0);
+  EXPECT_TRUE(p.verify(on.x.data()).feasible);
+  EXPECT_NEAR(on.f, p.criteria(on.x.data()).fitness, 1e-12 * on.f);
+  EXPECT_NE(on.message.find("an earlier answer within the limits"), std::string::npos)
+      << on.message;
+  EXPECT_LE(on.calls.total(), o.budget);
+}
+
+// Stage 0 runs again, with another seed and its own share, when its first
+// run finds no feasible point (collapse_runs, 2), and the GA pays for it.
+// obstacles/k3/2, seed 2, budget 4,000 (stage 0's share 320 calls): the
+// first run's best collides (its paper fitness is infinite: checked here
+// on the problem), the second's does not; both have the pins; the GA's
+// calls are its 30% less the second run's; the GA's best is at least the
+// second run's (its first population has that point). With collapse_runs=1
+// the GA has its whole share.
+TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
+  const TrajectoryProblem p(suite_instance("obstacles/k3/2"));
+  RunOptions o = one_thread_run(4000);
+  o.seed = 2;
+  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  ASSERT_GE(r.stages.size(), 3u);
+  const Result &first = r.stages[0], &second = r.stages[1], &ga = r.stages[2];
+  ASSERT_EQ(first.solver, "pagmo:de (collapsed first segment)");
+  ASSERT_FALSE(std::isfinite(p.criteria(first.x.data()).fitness))
+      << "the premise: the first run finds no feasible point; " << r.message;
+  EXPECT_FALSE(std::isfinite(first.f));
+  ASSERT_EQ(second.solver, "pagmo:de (collapsed first segment)");
+  EXPECT_TRUE(std::isfinite(p.criteria(second.x.data()).fitness));
+  EXPECT_EQ(second.f, p.criteria(second.x.data()).fitness);
+  EXPECT_NE(first.x, second.x);
+  for (const Problem::Pin& pin : p.collapsed_start()) {
+    EXPECT_EQ(first.x[pin.gene], pin.value);
+    EXPECT_EQ(second.x[pin.gene], pin.value);
+  }
+  const long share = static_cast<long>(0.08 * 4000);
+  EXPECT_LE(first.calls.total(), share);
+  EXPECT_LE(second.calls.total(), share);
+  ASSERT_EQ(ga.solver, "ga");
+  EXPECT_EQ(ga.calls.total(), static_cast<long>(0.3 * 4000) - second.calls.total() -
+                                  (first.calls.total() - share));
+  EXPECT_LE(ga.f, second.f);
+  EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
+
+  const Result once = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"collapse_runs", "1"}});
+  ASSERT_GE(once.stages.size(), 2u);
+  EXPECT_EQ(once.stages[0].x, first.x);
+  EXPECT_EQ(once.stages[1].solver, "ga");
+  EXPECT_EQ(once.stages[1].calls.total(), static_cast<long>(0.3 * 4000));
+}
+
 // A verified point beats an unverified one whatever their fitness; among
 // equals the lower fitness wins.
 TEST(PickBest, VerifiedFirstThenFitness) {
