@@ -78,7 +78,7 @@ class Hybrid final : public Optimizer {
                            "smallest factor up to max_retime that keeps the limits "
                            "(Problem::within_limits; one call for its fitness), an answer "
                            "itself and SLSQP's start; 0: never"),
-        ParamSpec::integer("keep_within", 1, 0, 2,
+        ParamSpec::integer("keep_within", 1, 0, 1,
                            "5b. with exact limits: the best answer of any stage that keeps the "
                            "limits on the dense grid is the run's if the exact rounds end above "
                            "it; 0: never"),
@@ -122,23 +122,13 @@ class Hybrid final : public Optimizer {
     // had found 34.53 within the limits); then it is the run's (step 5b).
     std::vector<double> kept;
     double kept_f = INFINITY;
-    const bool keep_within = ctx.exact_limits && p.integer("keep_within") >= 1;
-    const bool keep_slowed = p.integer("keep_within") == 2;
+    const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1;
     const double max_alpha = std::max(1.0, p.real("max_retime"));
     auto consider = [&](const Result& r) {
-      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim) {
-        const Problem::Retimed w =
-            problem.within_limits(r.x.data(), keep_slowed ? max_alpha : 1.0);
-        if (!w.x.empty() && w.alpha == 1) {
-          kept = r.x;
-          kept_f = r.f;
-        } else if (!w.x.empty() && budget - ctx.used() >= 1) {
-          const double f = problem.fitness(w.x.data());
-          if (f < kept_f) {
-            kept = w.x;
-            kept_f = f;
-          }
-        }
+      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
+          !problem.within_limits(r.x.data(), 1.0).x.empty()) {
+        kept = r.x;
+        kept_f = r.f;
       }
       if (best.empty() || pick_best(problem, {{&best, best_f}, {&r.x, r.f}}) == 1) {
         best = r.x;
@@ -197,14 +187,13 @@ class Hybrid final : public Optimizer {
       long sub_calls = 0;
       std::vector<std::pair<double, std::vector<double>>> found;
       for (long k = 0; k < runs && !std::isfinite(sub_best); ++k) {
-        const long calls = collapse_budget;
-        if (calls < 2 * p.integer("collapse_population")) break;
         std::unique_ptr<Optimizer> de = registry_.create("pagmo:de");
         de->configure({{"population", std::to_string(p.integer("collapse_population"))},
                        {"variant", std::to_string(p.integer("collapse_variant"))},
                        {"F", std::to_string(p.real("collapse_F"))},
                        {"CR", std::to_string(p.real("collapse_CR"))}});
-        Result c = de->minimize(sub, options(nullptr, calls, ctx.seed + 15485863 * (k + 1)));
+        Result c =
+            de->minimize(sub, options(nullptr, collapse_budget, ctx.seed + 15485863 * (k + 1)));
         sub_calls += c.evaluations.fitness;
         collapse_used = sub_calls;
         if (static_cast<int>(c.x.size()) == sub.dimension()) {
@@ -380,7 +369,7 @@ class Hybrid final : public Optimizer {
     std::string kept_said;
     if (keep_within && !kept.empty() && kept_f < best_f) {
       kept_said = "; an earlier answer within the limits (f " + std::to_string(kept_f) +
-                  ") is better than the exact rounds' (f " + std::to_string(best_f) + "): kept";
+                  ") is better than the polished one (f " + std::to_string(best_f) + "): taken";
       best = kept;
       best_f = kept_f;
     }

@@ -7,7 +7,9 @@
 //     its lower bound; the view is PinnedGenes): the best known answers of
 //     most obstacle instances lie next to it and the stages below rarely
 //     land there (bench/README.md); its best is a member of the GA's first
-//     population;
+//     population and the first point step 2 refines (collapse_polish); if
+//     its best is not feasible (it collides) it runs once more with another
+//     seed and a share of its own, paid by the GA (collapse_runs, 2);
 //  1. the paper's GA on a share of the budget (global_share, 0.3), then
 //     pagmo's CMA-ES on another (cmaes_share, 0.2) from its own random
 //     population, restarted with a doubled population whenever it stops
@@ -15,7 +17,12 @@
 //     of another kind, which reaches basins the GA's crossover does not;
 //  2. a cheap local method (NLopt's SLSQP on the smooth form) from each
 //     CMA-ES run's champion (best first), then from each of the GA
-//     archive's first `starts` distinct candidates (their niches);
+//     archive's first `starts` distinct candidates (their niches); a start
+//     over a torque limit on the dense grid is first slowed by the
+//     smallest factor up to max_retime that keeps the limits
+//     (retime_starts: Problem::within_limits, one call for its fitness),
+//     an answer itself and SLSQP's start (from the point itself SLSQP can
+//     leave the basin);
 //  3. monotonic basin hopping (cf. pagmo::mbh) from the best point so far:
 //     redraw `reset_genes` (3) genes, chosen at random, uniformly in their
 //     ranges and keep the others (reset_hop: the GA's mutation on 3
@@ -33,6 +40,9 @@
 //     screen without them);
 //  5. if its answer still exceeds a limit (its rounds did not fit), SLSQP's
 //     exact rounds from the best with the rest;
+//  5b. with exact limits, if an answer of any earlier stage keeps every
+//     limit on the dense grid (within_limits at factor 1) at a lower
+//     fitness than the polished one, it is the answer (keep_within);
 //  6. if the answer is still over a torque limit on the dense grid (by less
 //     than the check's tolerance), the same path slowed by the smallest
 //     factor up to max_retime (1.01) that keeps the limits
@@ -49,8 +59,8 @@
 // it added (Problem::with_rows_of of their Result::view). The
 // answer is the exact rounds' if they converged on a verified point (at a
 // fitness a little above the point before, which exceeded a limit within
-// the tolerance), else the best point of all stages (verified first, then
-// paper fitness). Measured against polishing more
+// the tolerance) unless step 5b finds a better one within the limits, else
+// the best point of all stages (verified first, then paper fitness). Measured against polishing more
 // GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
 #pragma once
 
