@@ -602,13 +602,16 @@ TEST(Hybrid, ResetHopRedrawsAFewGenesUniformly) {
 }
 
 namespace {
-// The suite's reference fitness of an instance (suites/armplan-v1-references.json:
-// the best verified run of all suite benches, an independent record).
-double suite_reference(const std::string& instance) {
+// The suite's reference of an instance, and its fitness
+// (suites/armplan-v1-references.json: the best verified run of all suite
+// benches, an independent record).
+bench::Reference suite_reference_entry(const std::string& instance) {
   return bench::load_references(std::string(ARMPLAN_SOURCE_DIR) +
                                 "/suites/armplan-v1-references.json")
-      .at(instance)
-      .fitness;
+      .at(instance);
+}
+double suite_reference(const std::string& instance) {
+  return suite_reference_entry(instance).fitness;
 }
 }  // namespace
 
@@ -802,10 +805,7 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
 TEST(Hybrid, StartOverATorqueLimitIsSlowedIntoTheLimitsFirst) {
   const std::string instance = "paper/free";
   const TrajectoryProblem p(suite_instance(instance));
-  const std::vector<double> x0 =
-      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
-          .at(instance)
-          .x;
+  const std::vector<double> x0 = suite_reference_entry(instance).x;
   ASSERT_GT(dense_peak(p, x0), 1.0 + 1e-4) << "the premise: the start is over a limit";
   ASSERT_TRUE(p.verify(x0.data()).feasible);
   RunOptions o = one_thread_run(2000);
@@ -862,10 +862,7 @@ TEST(Hybrid, StartOverATorqueLimitIsSlowedIntoTheLimitsFirst) {
 TEST(Hybrid, AnswerWithinTheLimitsOfAnEarlierStageIsKept) {
   const std::string instance = "paper/free";
   const TrajectoryProblem p(suite_instance(instance));
-  const std::vector<double> ref =
-      bench::load_references(std::string(ARMPLAN_SOURCE_DIR) + "/suites/armplan-v1-references.json")
-          .at(instance)
-          .x;
+  const std::vector<double> ref = suite_reference_entry(instance).x;
   const std::vector<double> slowed = p.within_limits(ref.data(), 1.01).x;
   ASSERT_EQ(slowed.size(), ref.size());
   ASSERT_LE(dense_peak(p, slowed), 1.0);
