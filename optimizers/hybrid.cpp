@@ -35,8 +35,12 @@ class Hybrid final : public Optimizer {
         ParamSpec::real("collapse_F", 0.8, 0, 2, "its pagmo:de F"),
         ParamSpec::real("collapse_CR", 0.7, 0, 1, "its pagmo:de CR"),
         ParamSpec::integer("collapse_runs", 2, 1, 1000,
-                           "runs of that search at most, each with its share, another (another "
-                           "seed) only while none has found a feasible point"),
+                           "runs of that search at most, each with its share and seed; beyond "
+                           "collapse_min_runs another only while none has found a feasible "
+                           "point"),
+        ParamSpec::integer("collapse_min_runs", 2, 1, 1000,
+                           "runs of that search at least (up to collapse_runs), each with its "
+                           "share and another seed, whether or not one found a feasible point"),
         ParamSpec::integer("collapse_polish", 1, 0, 1,
                            "1: that best is also the first point SLSQP refines (step 2)"),
         ParamSpec::integer("cmaes_population", 20, 5, 100000,
@@ -181,12 +185,13 @@ class Hybrid final : public Optimizer {
     if (collapse_budget >= 2 * p.integer("collapse_population") && !pins.empty() &&
         static_cast<int>(pins.size()) < dim) {
       const PinnedGenes sub(problem, pins);
-      const long runs = p.integer("collapse_runs");
+      const long runs = p.integer("collapse_runs"),
+                 min_runs = std::min<long>(runs, p.integer("collapse_min_runs"));
       const std::string solver = "pagmo:de";
       double sub_best = INFINITY;
       long sub_calls = 0;
       std::vector<std::pair<double, std::vector<double>>> found;
-      for (long k = 0; k < runs && !std::isfinite(sub_best); ++k) {
+      for (long k = 0; k < runs && (k < min_runs || !std::isfinite(sub_best)); ++k) {
         std::unique_ptr<Optimizer> de = registry_.create("pagmo:de");
         de->configure({{"population", std::to_string(p.integer("collapse_population"))},
                        {"variant", std::to_string(p.integer("collapse_variant"))},

@@ -6,10 +6,11 @@
 //     collapsed: the first via posture pinned at the start posture, t_1 at
 //     its lower bound; the view is PinnedGenes): the best known answers of
 //     most obstacle instances lie next to it and the stages below rarely
-//     land there (bench/README.md); its best is a member of the GA's first
-//     population and the first point step 2 refines (collapse_polish); if
-//     its best is not feasible (it collides) it runs once more with another
-//     seed and a share of its own, paid by the GA (collapse_runs, 2);
+//     land there (bench/README.md); it runs twice, each run with a seed and
+//     a share of its own, the second paid by the GA (collapse_min_runs, 2;
+//     more, up to collapse_runs, only while no run's best is feasible);
+//     their best is a member of the GA's first population, and their bests
+//     are the first points step 2 refines (collapse_polish);
 //  1. the paper's GA on a share of the budget (global_share, 0.3), then
 //     pagmo's CMA-ES on another (cmaes_share, 0.2) from its own random
 //     population, restarted with a doubled population whenever it stops

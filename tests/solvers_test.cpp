@@ -18,6 +18,7 @@
 #include "bench/references.hpp"
 #include "optimizers/chain.hpp"
 #include "optimizers/hybrid.hpp"
+#include "problem/pinned_genes.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
@@ -779,14 +780,16 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
   EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.message;
   EXPECT_LE(r.f, reference * 1.01) << r.message;
   EXPECT_GE(r.f, reference * 0.999) << "better than the reference: check the oracle";
-  ASSERT_GE(r.stages.size(), 2u);
-  const Result& c = r.stages[0];
-  EXPECT_EQ(c.solver, "pagmo:de (collapsed first segment)");
-  for (const Problem::Pin& pin : p.collapsed_start()) EXPECT_EQ(c.x[pin.gene], pin.value);
-  EXPECT_LE(c.calls.total(), static_cast<long>(0.08 * 19000));
-  EXPECT_GE(c.calls.total(), static_cast<long>(0.08 * 19000) - 15);  // its population's last generation
-  EXPECT_EQ(r.stages[1].solver, "ga");
-  EXPECT_LE(r.stages[1].f, c.f);
+  ASSERT_GE(r.stages.size(), 3u);  // stage 0 twice (collapse_min_runs), the GA
+  for (int k = 0; k < 2; ++k) {
+    const Result& c = r.stages[k];
+    EXPECT_EQ(c.solver, "pagmo:de (collapsed first segment)");
+    for (const Problem::Pin& pin : p.collapsed_start()) EXPECT_EQ(c.x[pin.gene], pin.value);
+    EXPECT_LE(c.calls.total(), static_cast<long>(0.08 * 19000));
+    EXPECT_GE(c.calls.total(), static_cast<long>(0.08 * 19000) - 15);  // its population's last generation
+    EXPECT_LE(r.stages[2].f, c.f);
+  }
+  EXPECT_EQ(r.stages[2].solver, "ga");
   EXPECT_LE(r.calls.total(), o.budget);
 }
 
@@ -884,8 +887,59 @@ TEST(Hybrid, AnswerWithinTheLimitsOfAnEarlierStageIsKept) {
   EXPECT_LE(on.calls.total(), o.budget);
 }
 
+// Stage 0 runs twice by default (collapse_min_runs, 2) even when its first
+// run finds a feasible point, the second with another seed and a share of
+// its own that the GA pays for. obstacles/k1/1, seed 1, budget 4,000
+// (stage 0's share 320 calls): the first run's best is feasible (checked on
+// the problem); the second is, bit for bit, pagmo's DE run here by hand on
+// the subspace (PinnedGenes at the problem's pins) with the second seed
+// (seed + 2 x 15485863) and the share; the GA's calls are its 30% less the
+// two runs' calls beyond one share, and its best is at least the better
+// run's. With collapse_min_runs=1, one run (the same first run) and the GA
+// with its whole share.
+TEST(Hybrid, CollapsedSearchRunsTwiceByDefault) {
+  const TrajectoryProblem p(suite_instance("obstacles/k1/1"));
+  RunOptions o = one_thread_run(4000);
+  o.seed = 1;
+  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  ASSERT_GE(r.stages.size(), 3u);
+  const Result &first = r.stages[0], &second = r.stages[1], &ga = r.stages[2];
+  ASSERT_EQ(first.solver, "pagmo:de (collapsed first segment)");
+  ASSERT_TRUE(std::isfinite(p.criteria(first.x.data()).fitness))
+      << "the premise: the first run finds a feasible point; " << r.message;
+  ASSERT_EQ(second.solver, "pagmo:de (collapsed first segment)");
+  ASSERT_EQ(ga.solver, "ga");
+  const long share = static_cast<long>(0.08 * 4000);
+
+  const PinnedGenes sub(p, p.collapsed_start());
+  const std::unique_ptr<Optimizer> de = default_registry().create("pagmo:de");
+  de->configure({{"population", "15"}, {"variant", "6"}, {"F", "0.8"}, {"CR", "0.7"}});
+  RunOptions so;
+  so.budget = share;
+  so.seed = o.seed + 2 * 15485863ULL;
+  so.threads = 1;
+  const Result by_hand = de->minimize(sub, so);
+  EXPECT_EQ(second.x, sub.full(by_hand.x));
+  EXPECT_EQ(second.f, by_hand.f);
+  EXPECT_EQ(second.f, p.criteria(second.x.data()).fitness);
+  EXPECT_NE(first.x, second.x);
+
+  EXPECT_EQ(ga.calls.total(), static_cast<long>(0.3 * 4000) -
+                                  (first.calls.total() + second.calls.total() - share));
+  EXPECT_LE(ga.f, std::min(first.f, second.f));
+  EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
+
+  const Result once = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"collapse_min_runs", "1"}});
+  ASSERT_GE(once.stages.size(), 2u);
+  EXPECT_EQ(once.stages[0].x, first.x);
+  EXPECT_EQ(once.stages[1].solver, "ga");
+  EXPECT_EQ(once.stages[1].calls.total(), static_cast<long>(0.3 * 4000));
+}
+
 // Stage 0 runs again, with another seed and its own share, when its first
-// run finds no feasible point (collapse_runs, 2), and the GA pays for it.
+// run finds no feasible point (collapse_runs, 2; here with
+// collapse_min_runs=1, so that only that makes it run again), and the GA
+// pays for it.
 // obstacles/k3/2, seed 2, budget 4,000 (stage 0's share 320 calls): the
 // first run's best collides (its paper fitness is infinite: checked here
 // on the problem), the second's does not; both have the pins; the GA's
@@ -896,7 +950,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   const TrajectoryProblem p(suite_instance("obstacles/k3/2"));
   RunOptions o = one_thread_run(4000);
   o.seed = 2;
-  const Result r = run_spec(default_registry(), "hybrid", p, o);
+  const Result r = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"collapse_min_runs", "1"}});
   ASSERT_GE(r.stages.size(), 3u);
   const Result &first = r.stages[0], &second = r.stages[1], &ga = r.stages[2];
   ASSERT_EQ(first.solver, "pagmo:de (collapsed first segment)");
