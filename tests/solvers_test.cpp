@@ -703,6 +703,18 @@ Result hybrid_with(const TrajectoryProblem& p, const RunOptions& o,
   return h->minimize(p, o);
 }
 
+// With one run of stage 0 (`params` make it so): that run is `first`, bit for
+// bit, and the GA has its whole 30% of the budget.
+void expect_stage0_once(const TrajectoryProblem& p, const RunOptions& o, const Result& first,
+                        std::map<std::string, std::string> params) {
+  params.emplace("collapse_share", "0.08");
+  const Result once = hybrid_with(p, o, params);
+  ASSERT_GE(once.stages.size(), 2u);
+  EXPECT_EQ(once.stages[0].x, first.x);
+  EXPECT_EQ(once.stages[1].solver, "ga");
+  EXPECT_EQ(once.stages[1].calls.total(), static_cast<long>(0.3 * o.budget));
+}
+
 }  // namespace
 
 // The hybrid's last step (max_retime): where its exact rounds leave the
@@ -929,11 +941,7 @@ TEST(Hybrid, CollapsedSearchRunsTwiceByDefault) {
   EXPECT_LE(ga.f, std::min(first.f, second.f));
   EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
 
-  const Result once = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"collapse_min_runs", "1"}});
-  ASSERT_GE(once.stages.size(), 2u);
-  EXPECT_EQ(once.stages[0].x, first.x);
-  EXPECT_EQ(once.stages[1].solver, "ga");
-  EXPECT_EQ(once.stages[1].calls.total(), static_cast<long>(0.3 * 4000));
+  expect_stage0_once(p, o, first, {{"collapse_min_runs", "1"}});
 }
 
 // Stage 0 runs again, with another seed and its own share, when its first
@@ -974,11 +982,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   EXPECT_LE(ga.f, second.f);
   EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
 
-  const Result once = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"collapse_runs", "1"}});
-  ASSERT_GE(once.stages.size(), 2u);
-  EXPECT_EQ(once.stages[0].x, first.x);
-  EXPECT_EQ(once.stages[1].solver, "ga");
-  EXPECT_EQ(once.stages[1].calls.total(), static_cast<long>(0.3 * 4000));
+  expect_stage0_once(p, o, first, {{"collapse_runs", "1"}});
 }
 
 // A verified point beats an unverified one whatever their fitness; among
