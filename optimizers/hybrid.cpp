@@ -39,7 +39,7 @@ class Hybrid final : public Optimizer {
                            "collapse_min_runs another only while none has found a feasible "
                            "point"),
         ParamSpec::integer("collapse_min_runs", 2, 1, 1000,
-                           "runs of that search at least (up to collapse_runs), each with its "
+                           "runs of that search at least (at most collapse_runs), each with its "
                            "share and another seed, whether or not one found a feasible point"),
         ParamSpec::integer("collapse_polish", 1, 0, 1,
                            "1: that best is also the first point SLSQP refines (step 2)"),
@@ -104,6 +104,12 @@ class Hybrid final : public Optimizer {
     if (p.real("collapse_share") > 0 && !registry_.contains("pagmo:de"))
       throw InputError("solver 'hybrid': collapse_share " + std::to_string(p.real("collapse_share")) +
                        " needs pagmo:de, which this build lacks (set collapse_share=0)");
+    if (p.integer("collapse_min_runs") > p.integer("collapse_runs"))
+      throw InputError("solver 'hybrid': collapse_min_runs " +
+                       std::to_string(p.integer("collapse_min_runs")) + " exceeds collapse_runs " +
+                       std::to_string(p.integer("collapse_runs")) +
+                       " (the runs at least against the runs at most: set collapse_min_runs <= "
+                       "collapse_runs)");
   }
   Outcome run(const Problem& problem, const RunContext& ctx) const override {
     const Params p = params();

@@ -953,7 +953,7 @@ TEST(Hybrid, CollapsedSearchRunsTwiceByDefault) {
 // on the problem), the second's does not; both have the pins; the GA's
 // calls are its 30% less the second run's; the GA's best is at least the
 // second run's (its first population has that point). With collapse_runs=1
-// the GA has its whole share.
+// and collapse_min_runs=1 the GA has its whole share.
 TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   const TrajectoryProblem p(suite_instance("obstacles/k3/2"));
   RunOptions o = one_thread_run(4000);
@@ -982,7 +982,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   EXPECT_LE(ga.f, second.f);
   EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
 
-  expect_stage0_once(p, o, first, {{"collapse_runs", "1"}});
+  expect_stage0_once(p, o, first, {{"collapse_runs", "1"}, {"collapse_min_runs", "1"}});
 }
 
 // A verified point beats an unverified one whatever their fitness; among
@@ -1177,6 +1177,13 @@ TEST(Params, CheckedBeforeAnyRunAndScopedToTheirStage) {
   EXPECT_NE(msg("ga>ipopt", {{"nonsense", "1"}}).find("no stage of 'ga>ipopt' has this parameter"),
             std::string::npos);
   EXPECT_EQ(msg("ga>ipopt", {{"ga.population", "50"}, {"tol", "1e-9"}}), "no error");
+  EXPECT_EQ(msg("hybrid", {{"collapse_min_runs", "3"}}),
+            "solver 'hybrid': collapse_min_runs 3 exceeds collapse_runs 2 (the runs at least "
+            "against the runs at most: set collapse_min_runs <= collapse_runs)");
+  EXPECT_EQ(msg("hybrid", {{"collapse_runs", "1"}}),
+            "solver 'hybrid': collapse_min_runs 2 exceeds collapse_runs 1 (the runs at least "
+            "against the runs at most: set collapse_min_runs <= collapse_runs)");
+  EXPECT_EQ(msg("hybrid", {{"collapse_min_runs", "3"}, {"collapse_runs", "3"}}), "no error");
   // Scoped values reach their stage only.
   const auto chain = make_solver(reg, "ga>pagmo:de", {{"ga.population", "30"}, {"pagmo:de.population", "12"}});
   const DiskRosenbrock p;
