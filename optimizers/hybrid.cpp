@@ -191,8 +191,8 @@ class Hybrid final : public Optimizer {
     if (collapse_budget >= 2 * p.integer("collapse_population") && !pins.empty() &&
         static_cast<int>(pins.size()) < dim) {
       const PinnedGenes sub(problem, pins);
-      const long runs = p.integer("collapse_runs"),
-                 min_runs = std::min<long>(runs, p.integer("collapse_min_runs"));
+      // (check() has made sure that min_runs <= runs.)
+      const long runs = p.integer("collapse_runs"), min_runs = p.integer("collapse_min_runs");
       const std::string solver = "pagmo:de";
       double sub_best = INFINITY;
       long sub_calls = 0;
