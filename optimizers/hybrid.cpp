@@ -86,6 +86,10 @@ class Hybrid final : public Optimizer {
                            "5b. with exact limits: the best answer of any stage that keeps the "
                            "limits on the dense grid is the run's if the exact rounds end above "
                            "it; 0: never"),
+        ParamSpec::integer("fallback_within", 1, 0, 1,
+                           "8. with exact limits: an answer still over a torque limit on the "
+                           "dense grid after steps 6 and 7 gives way to the best answer of any "
+                           "stage that keeps the limits, even at a higher fitness; 0: never"),
         ParamSpec::real("max_retime", 1.01, 1, 2,
                         "6. an answer over a torque limit on the dense grid (within the check's "
                         "tolerance) is traversed slower, by the smallest factor up to this one "
@@ -132,10 +136,11 @@ class Hybrid final : public Optimizer {
     // had found 34.53 within the limits); then it is the run's (step 5b).
     std::vector<double> kept;
     double kept_f = INFINITY;
-    const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1;
+    const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1,
+               fallback_within = ctx.exact_limits && p.integer("fallback_within") == 1;
     const double max_alpha = std::max(1.0, p.real("max_retime"));
     auto consider = [&](const Result& r) {
-      if (keep_within && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
+      if ((keep_within || fallback_within) && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
           !problem.within_limits(r.x.data(), 1.0).x.empty()) {
         kept = r.x;
         kept_f = r.f;
@@ -398,6 +403,8 @@ class Hybrid final : public Optimizer {
     // the limits: empty if not, for step 7.)
     const Problem::Retimed slowed =
         ctx.exact_limits ? problem.within_limits(best.data(), max_alpha) : Problem::Retimed{};
+    // Whether the answer keeps the torque limits themselves (step 8).
+    bool keeps_limits = !slowed.x.empty();
     if (ctx.exact_limits && max_alpha > 1) {
       if (slowed.x.empty()) {
         retimed = "; not retimed (no slowing up to " + std::to_string(max_alpha) +
@@ -427,6 +434,7 @@ class Hybrid final : public Optimizer {
         if (!k.x.empty()) {
           best = k.x;
           best_f = r.f;
+          keeps_limits = true;
           retimed = "; tightened: SLSQP's exact rounds with tighter torque limits keep "
                     "the limits on the dense grid (" + r.message + ")" +
                     (k.alpha > 1 ? "; " + retimed_said(k.alpha) : std::string());
@@ -437,6 +445,19 @@ class Hybrid final : public Optimizer {
         r.solver = "nlopt:LD_SLSQP";
         out.stages.push_back(std::move(r));
       }
+    }
+    // 8. Where the answer still exceeds a limit (by less than the check's
+    // tolerance: step 7 did not keep it, or found no budget left), the best
+    // answer of any stage that keeps every limit on the dense grid is the
+    // run's, even at a higher fitness (fallback_within; payload/x2/3 seed 4:
+    // SLSQP's exact rounds used the budget up at a peak of 1.0006).
+    if (fallback_within && !keeps_limits && !kept.empty() &&
+        problem.acceptable(kept.data())) {
+      retimed += "; the answer (f " + std::to_string(best_f) +
+                 ") exceeds a torque limit on the dense grid: the best earlier answer within "
+                 "the limits (f " + std::to_string(kept_f) + ") taken";
+      best = kept;
+      best_f = kept_f;
     }
     out.x = best;
     out.message = collapse_said + ga_said + "; SLSQP from " + std::to_string(refined) + " starts (" +

@@ -19,6 +19,7 @@
 #include "optimizers/chain.hpp"
 #include "optimizers/hybrid.hpp"
 #include "problem/pinned_genes.hpp"
+#include "problem/io/scenario_yaml.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
@@ -727,7 +728,7 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   const TrajectoryProblem p(suite_instance("arms/n3/1"));
   const RunOptions o = one_thread_run(6000);
   auto peak = [&](const std::vector<double>& x) { return dense_peak(p, x); };
-  const Result before = hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}});
+  const Result before = hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}, {"fallback_within", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   const Result r = hybrid_with(p, o, {});
@@ -754,7 +755,7 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
   const TrajectoryProblem p(suite_instance("payload/x2/1"));
   const RunOptions o = one_thread_run(4000);
   auto peak = [&](const std::vector<double>& x) { return dense_peak(p, x); };
-  const Result before = hybrid_with(p, o, {{"tighten", "0"}});
+  const Result before = hybrid_with(p, o, {{"tighten", "0"}, {"fallback_within", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   ASSERT_TRUE(p.within_limits(before.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
@@ -983,6 +984,44 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   EXPECT_LE(r.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
 
   expect_stage0_once(p, o, first, {{"collapse_runs", "1"}, {"collapse_min_runs", "1"}});
+}
+
+// Step 8: where the answer still exceeds a torque limit on the dense grid
+// after steps 6 and 7 (payload/x2/3, seed 4, budget 19,000: SLSQP's exact
+// rounds end over a limit by 6e-4, within the check's tolerance, with the
+// budget used up, so step 7 cannot run, and no slowing up to 1.01 keeps the
+// answer; the premise, checked with fallback_within=0), the best answer of an
+// earlier stage that keeps every limit is the run's: verified, within the
+// limits (scanned here), at a higher fitness, no worse than any of the SLSQP
+// niche answers that keep the limits by this test's own scan, and one more
+// call is not made. The instance as the bench reads it (resolve_scenario, its
+// YAML): suite_instance's agrees to 1e-12 (Suite.YamlRouteIsTheSameProblem),
+// which moves this run's niche answers in the 7th digit and its premise.
+TEST(Hybrid, AnswerOverALimitThatNothingKeepsGivesWayToAnEarlierOneWithin) {
+  const TrajectoryProblem p(resolve_scenario("payload/x2/3"));
+  RunOptions o = one_thread_run(19000);
+  o.seed = 4;
+  const Result off = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"fallback_within", "0"}});
+  ASSERT_GT(dense_peak(p, off.x), 1.0 + 1e-6) << "the premise: over a limit; " << off.message;
+  ASSERT_TRUE(p.verify(off.x.data()).feasible);
+  ASSERT_TRUE(p.within_limits(off.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
+  ASSERT_EQ(off.message.find("tightened:"), std::string::npos)
+      << "the premise: no budget for step 7; " << off.message;
+  const Result r = hybrid_with(p, o, {{"collapse_share", "0.08"}});
+  EXPECT_LE(dense_peak(p, r.x), 1.0) << r.message;
+  EXPECT_TRUE(p.verify(r.x.data()).feasible);
+  EXPECT_GT(r.f, off.f);
+  EXPECT_NEAR(r.f, p.criteria(r.x.data()).fitness, 1e-12 * r.f);
+  EXPECT_NE(r.message.find("the best earlier answer within the limits"), std::string::npos)
+      << r.message;
+  int within = 0;
+  for (const std::vector<double>& c : r.candidates)
+    if (dense_peak(p, c) <= 1.0 && p.verify(c.data()).feasible) {
+      ++within;
+      EXPECT_LE(r.f, p.criteria(c.data()).fitness);
+    }
+  EXPECT_GE(within, 1);
+  EXPECT_EQ(r.calls.total(), off.calls.total());
 }
 
 // A verified point beats an unverified one whatever their fitness; among
