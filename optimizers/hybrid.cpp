@@ -86,10 +86,11 @@ class Hybrid final : public Optimizer {
                            "5b. with exact limits: the best answer of any stage that keeps the "
                            "limits on the dense grid is the run's if the exact rounds end above "
                            "it; 0: never"),
-        ParamSpec::integer("fallback_within", 1, 0, 1,
-                           "8. with exact limits: an answer still over a torque limit on the "
-                           "dense grid after steps 6 and 7 gives way to the best answer of any "
-                           "stage that keeps the limits, even at a higher fitness; 0: never"),
+        ParamSpec::real("fallback_within", 0.01, 0, 1e6,
+                        "8. with exact limits: an answer still over a torque limit on the "
+                        "dense grid after steps 6 and 7 gives way to the best answer of any "
+                        "stage that keeps the limits if its fitness is at most this share "
+                        "higher; 0: never"),
         ParamSpec::real("max_retime", 1.01, 1, 2,
                         "6. an answer over a torque limit on the dense grid (within the check's "
                         "tolerance) is traversed slower, by the smallest factor up to this one "
@@ -137,7 +138,7 @@ class Hybrid final : public Optimizer {
     std::vector<double> kept;
     double kept_f = INFINITY;
     const bool keep_within = ctx.exact_limits && p.integer("keep_within") == 1,
-               fallback_within = ctx.exact_limits && p.integer("fallback_within") == 1;
+               fallback_within = ctx.exact_limits && p.real("fallback_within") > 0;
     const double max_alpha = std::max(1.0, p.real("max_retime"));
     auto consider = [&](const Result& r) {
       if ((keep_within || fallback_within) && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
@@ -449,15 +450,24 @@ class Hybrid final : public Optimizer {
     // 8. Where the answer still exceeds a limit (by less than the check's
     // tolerance: step 7 did not keep it, or found no budget left), the best
     // answer of any stage that keeps every limit on the dense grid is the
-    // run's, even at a higher fitness (fallback_within; payload/x2/3 seed 4:
-    // SLSQP's exact rounds used the budget up at a peak of 1.0006).
-    if (fallback_within && !keeps_limits && !kept.empty() &&
-        problem.acceptable(kept.data())) {
+    // run's if it costs at most `fallback_within` more fitness (payload/x2/3
+    // seed 4: SLSQP's exact rounds used the budget up at a peak of 1.0006;
+    // the answer within the limits 0.34% higher). One that costs more is
+    // not taken: the answer is verified, and a far worse basin is not what
+    // a limit exceeded by less than the tolerance is worth by default.
+    if (fallback_within && !keeps_limits && !kept.empty() && problem.acceptable(kept.data())) {
+      const double most = p.real("fallback_within");
+      const bool take = kept_f <= best_f * (1 + most);
+      char share[32];
+      std::snprintf(share, sizeof share, "%.3g%%", 100 * (kept_f / best_f - 1));
       retimed += "; the answer (f " + std::to_string(best_f) +
                  ") exceeds a torque limit on the dense grid: the best earlier answer within "
-                 "the limits (f " + std::to_string(kept_f) + ") taken";
-      best = kept;
-      best_f = kept_f;
+                 "the limits (f " + std::to_string(kept_f) + ", " + share + " higher) " +
+                 (take ? "taken" : "not taken (fallback_within " + std::to_string(most) + ")");
+      if (take) {
+        best = kept;
+        best_f = kept_f;
+      }
     }
     out.x = best;
     out.message = collapse_said + ga_said + "; SLSQP from " + std::to_string(refined) + " starts (" +

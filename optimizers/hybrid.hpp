@@ -53,7 +53,11 @@
 //     exact rounds once more from it with what budget is left, on the view
 //     whose torque limits are tightened just beyond the rounds' precision
 //     (Problem::tightened: 3e-5), taken if that answer is verified and
-//     keeps the limits (`tighten`, default 1; 0: off).
+//     keeps the limits (`tighten`, default 1; 0: off);
+//  8. if the answer still exceeds a torque limit on the dense grid (step 7
+//     did not keep it, or had no budget left), the best verified answer of
+//     any stage that keeps every limit is the run's if its fitness is at
+//     most `fallback_within` (0.01: 1%) higher; 0: never.
 // Every local run is a counted run on the same problem, with the exchange
 // method for the semi-infinite constraints (Optimizer::minimize); with
 // share_rows (default 1) on a view with every exchange row the runs before
@@ -61,7 +65,8 @@
 // answer is the exact rounds' if they converged on a verified point (at a
 // fitness a little above the point before, which exceeded a limit within
 // the tolerance) unless step 5b finds a better one within the limits, else
-// the best point of all stages (verified first, then paper fitness). Measured against polishing more
+// the best point of all stages (verified first, then paper fitness), and
+// an answer over a limit gives way to one within them (step 8). Measured against polishing more
 // GA niches with Ipopt alone and against ga>ipopt: bench/README.md.
 #pragma once
 

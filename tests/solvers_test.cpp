@@ -19,7 +19,6 @@
 #include "optimizers/chain.hpp"
 #include "optimizers/hybrid.hpp"
 #include "problem/pinned_genes.hpp"
-#include "problem/io/scenario_yaml.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
@@ -987,40 +986,48 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
 }
 
 // Step 8: where the answer still exceeds a torque limit on the dense grid
-// after steps 6 and 7 (payload/x2/3, seed 4, budget 19,000: SLSQP's exact
-// rounds end over a limit by 6e-4, within the check's tolerance, with the
-// budget used up, so step 7 cannot run, and no slowing up to 1.01 keeps the
-// answer; the premise, checked with fallback_within=0), the best answer of an
-// earlier stage that keeps every limit is the run's: verified, within the
-// limits (scanned here), at a higher fitness, no worse than any of the SLSQP
-// niche answers that keep the limits by this test's own scan, and one more
-// call is not made. The instance as the bench reads it (resolve_scenario, its
-// YAML): suite_instance's agrees to 1e-12 (Suite.YamlRouteIsTheSameProblem),
-// which moves this run's niche answers in the 7th digit and its premise.
+// after steps 6 and 7, the best answer of an earlier stage that keeps every
+// limit is the run's if its fitness is at most `fallback_within` (1%) higher.
+// The case built here: payload/x2/1, seed 1, budget 4,000, with step 7 off
+// (tighten=0) stands for a step 7 that found no budget left (payload/x2/3
+// seed 4 of the suite bench at 19,000, bench/README.md): the answer is over
+// a limit and no slowing keeps it (the premise, checked with
+// fallback_within=0), and the best answer within the limits among the
+// stages' and the SLSQP niches' (by this test's own scan) is far higher.
+// By default the answer stays; with fallback_within=1 (100%) it is that
+// one: verified, within the limits, no worse than any of them. No call is
+// added either way.
 TEST(Hybrid, AnswerOverALimitThatNothingKeepsGivesWayToAnEarlierOneWithin) {
-  const TrajectoryProblem p(resolve_scenario("payload/x2/3"));
-  RunOptions o = one_thread_run(19000);
-  o.seed = 4;
-  const Result off = hybrid_with(p, o, {{"collapse_share", "0.08"}, {"fallback_within", "0"}});
+  const TrajectoryProblem p(suite_instance("payload/x2/1"));
+  const RunOptions o = one_thread_run(4000);
+  const Result off = hybrid_with(p, o, {{"tighten", "0"}, {"fallback_within", "0"}});
   ASSERT_GT(dense_peak(p, off.x), 1.0 + 1e-6) << "the premise: over a limit; " << off.message;
   ASSERT_TRUE(p.verify(off.x.data()).feasible);
   ASSERT_TRUE(p.within_limits(off.x.data(), 1.01).x.empty()) << "the premise: no slowing keeps it";
-  ASSERT_EQ(off.message.find("tightened:"), std::string::npos)
-      << "the premise: no budget for step 7; " << off.message;
-  const Result r = hybrid_with(p, o, {{"collapse_share", "0.08"}});
+  // The best recorded answer within the limits, by this test's scan.
+  std::vector<std::vector<double>> answers = off.candidates;
+  for (const Result& s : off.stages) answers.push_back(s.x);
+  double best_within = INFINITY;
+  for (const std::vector<double>& x : answers)
+    if (x.size() == off.x.size() && dense_peak(p, x) <= 1.0 && p.verify(x.data()).feasible)
+      best_within = std::min(best_within, p.criteria(x.data()).fitness);
+  ASSERT_TRUE(std::isfinite(best_within)) << "the premise: one within the limits";
+  ASSERT_GT(best_within, 1.01 * off.f) << "the premise: more than 1% higher";
+
+  const Result by_default = hybrid_with(p, o, {{"tighten", "0"}});
+  EXPECT_EQ(by_default.x, off.x);
+  EXPECT_NE(by_default.message.find("the best earlier answer within the limits"),
+            std::string::npos) << by_default.message;
+  EXPECT_NE(by_default.message.find("not taken"), std::string::npos) << by_default.message;
+  EXPECT_EQ(by_default.calls.total(), off.calls.total());
+
+  const Result r = hybrid_with(p, o, {{"tighten", "0"}, {"fallback_within", "1"}});
   EXPECT_LE(dense_peak(p, r.x), 1.0) << r.message;
   EXPECT_TRUE(p.verify(r.x.data()).feasible);
-  EXPECT_GT(r.f, off.f);
   EXPECT_NEAR(r.f, p.criteria(r.x.data()).fitness, 1e-12 * r.f);
-  EXPECT_NE(r.message.find("the best earlier answer within the limits"), std::string::npos)
-      << r.message;
-  int within = 0;
-  for (const std::vector<double>& c : r.candidates)
-    if (dense_peak(p, c) <= 1.0 && p.verify(c.data()).feasible) {
-      ++within;
-      EXPECT_LE(r.f, p.criteria(c.data()).fitness);
-    }
-  EXPECT_GE(within, 1);
+  EXPECT_LE(r.f, best_within);
+  EXPECT_GT(r.f, off.f);
+  EXPECT_NE(r.message.find(") taken"), std::string::npos) << r.message;
   EXPECT_EQ(r.calls.total(), off.calls.total());
 }
 
