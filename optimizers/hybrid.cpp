@@ -454,15 +454,16 @@ class Hybrid final : public Optimizer {
     // seed 4: SLSQP's exact rounds used the budget up at a peak of 1.0006;
     // the answer within the limits 0.34% higher). One that costs more is
     // not taken: the answer is verified, and a far worse basin is not what
-    // a limit exceeded by less than the tolerance is worth by default.
+    // a limit exceeded by less than the tolerance is worth by default (an
+    // answer that is not verified gives way whatever the cost).
     if (fallback_within && !keeps_limits && !kept.empty() && problem.acceptable(kept.data())) {
       const double most = p.real("fallback_within");
-      const bool take = kept_f <= best_f * (1 + most);
-      char share[32];
-      std::snprintf(share, sizeof share, "%.3g%%", 100 * (kept_f / best_f - 1));
+      const bool take = kept_f <= best_f * (1 + most) || !problem.acceptable(best.data());
+      char higher[32];
+      std::snprintf(higher, sizeof higher, "%.3g%%", 100 * (kept_f / best_f - 1));
       retimed += "; the answer (f " + std::to_string(best_f) +
                  ") exceeds a torque limit on the dense grid: the best earlier answer within "
-                 "the limits (f " + std::to_string(kept_f) + ", " + share + " higher) " +
+                 "the limits (f " + std::to_string(kept_f) + ", " + higher + " higher) " +
                  (take ? "taken" : "not taken (fallback_within " + std::to_string(most) + ")");
       if (take) {
         best = kept;
