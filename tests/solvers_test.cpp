@@ -722,12 +722,14 @@ void expect_stage0_once(const TrajectoryProblem& p, const RunOptions& o, const R
 // answer is that point's path slowed by within_limits' factor, bit for bit,
 // and keeps every limit on the dense grid (scanned here); its fitness rises
 // by exactly (alpha - 1) t_T. arms/n3/1, seed 1, budget 6,000: its answer
-// without the step is over by about 1e-4 (the premise, checked).
+// without the step (and without steps 7 and 8, which would replace it) is
+// over by about 1e-4 (the premise, checked).
 TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   const TrajectoryProblem p(suite_instance("arms/n3/1"));
   const RunOptions o = one_thread_run(6000);
   auto peak = [&](const std::vector<double>& x) { return dense_peak(p, x); };
-  const Result before = hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}, {"fallback_within", "0"}});
+  const Result before =
+      hybrid_with(p, o, {{"max_retime", "1"}, {"tighten", "0"}, {"fallback_within", "0"}});
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   const Result r = hybrid_with(p, o, {});
@@ -743,7 +745,8 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
 }
 
 // Step 7: an answer over a torque limit that no slowing brings under it
-// (payload/x2/1, seed 1, budget 4,000: with the step off the answer is over
+// (payload/x2/1, seed 1, budget 4,000: with the step off, and step 8 off,
+// which would replace it, the answer is over
 // by about 1e-5 and within_limits finds no factor, the premise, checked;
 // gravity holds its peak) is solved once more by SLSQP's exact rounds on the
 // tightened view (Problem::tightened). The answer keeps every limit on the
