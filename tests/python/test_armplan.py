@@ -340,9 +340,10 @@ def test_within_limits_is_the_hybrids_last_step_and_a_slower_traversal(tmp_path)
     """within_limits on the CLI hybrid's answer without its last steps
     (arms/n3/1, seed 1, budget 6000; --param max_retime=1 --param tighten=0
     --param fallback_within=0: over a torque limit, the premise) is the
-    CLI's answer with them, bit for bit; time_scaled against the closed form of a slower traversal (t_T x
-    alpha, the same f_q and f_c, the fitness + (alpha - 1) t_T); minimality:
-    1e-7 less slowing does not keep the limits."""
+    CLI's answer with them, bit for bit; time_scaled against the closed form
+    of a slower traversal (t_T x alpha, the same f_q and f_c, the fitness +
+    (alpha - 1) t_T); minimality: 1e-7 less slowing does not keep the
+    limits."""
     runs = {}
     # Without the first stage (the collapsed first segment's search): the
     # premise is a seed of the hybrid before it; the steps come after it.
