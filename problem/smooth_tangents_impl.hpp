@@ -2,20 +2,21 @@
 // (baseline), smooth_tangents_avx2.cpp and smooth_tangents_avx512.cpp, each
 // compiled with its instruction set's flags and -ffp-contract=off.
 //
-// Each defines ARMPLAN_TANGENTS_TU, the namespace of its copy, and
-// ARMPLAN_TANGENTS_UNROLL, then includes this file, twice, in two
-// namespaces: passes of 9 and 16 directions as GCC vectorizes the lane loops
-// (UNROLL 0), passes of 24 with every lane loop unrolled first (UNROLL 1:
-// #pragma GCC unroll). Measured on via/m3-free/1 (bench/README.md): without
-// the unrolling a pass of 24 was slower than two of 16, with it 1.24x
-// (AVX-512) and 1.4x (AVX2) faster than without; unrolling the passes of 9
-// made them 18% and 43% slower. An inline function two files compiled with
-// different flags both emit is one
-// symbol to the linker, which keeps one copy for every caller (an AVX-512
-// copy could run on a CPU without it; tests/simd_symbols.sh). So everything
-// here is in that namespace or a plain C call (sqrt), and the types the
-// templates it uses (the standard library's, Trajectory::joint_polynomial)
-// are instantiated with are its own.
+// Each defines ARMPLAN_TANGENTS_TU (the namespace of its copy),
+// ARMPLAN_TANGENTS_LANES (a pass of 9 directions padded to whole registers)
+// and ARMPLAN_TANGENTS_VECTOR (the bytes of its widest register), then
+// includes this file. A tangent is an array of GCC vector-extension
+// registers, and every lane loop is a loop over them, fully unrolled: the
+// code is what the arithmetic needs, without depending on the vectorizer
+// (which GCC 12 left partly scalar on the passes of 24). Each lane's
+// operations and their order are those of the scalar code, contraction off:
+// the same bits in every file. An inline function two files compiled with
+// different flags both emit is one symbol to the linker, which keeps one
+// copy for every caller (an AVX-512 copy could run on a CPU without it;
+// tests/simd_symbols.sh). So everything here is in that namespace or a
+// plain C call (sqrt, memcpy), and the types the templates it uses (the
+// standard library's, Trajectory::joint_polynomial) are instantiated with
+// are its own.
 //
 // The chain rule of TrajectoryProblem::smooth_value, per sample:
 // - polynomials: q = sum c_k t^k with t = frac * duration, so
@@ -32,15 +33,16 @@
 //   (or clamped to an end), so d(d^2) = 2 w . ((1 - u) db + u dp) with
 //   w = b + u (p - b) - o;
 // - the objective: b2 sum sabs(dq) + b3 sum chord + b4 t_T.
-// No include guard: included twice per file, in two namespaces.
+// No include guard: each file includes it in a namespace of its own.
 
 #if !defined(ARMPLAN_TANGENTS_TU) || !defined(ARMPLAN_TANGENTS_LANES) || \
-    !defined(ARMPLAN_TANGENTS_UNROLL)
-#error "define ARMPLAN_TANGENTS_TU, ARMPLAN_TANGENTS_LANES and ARMPLAN_TANGENTS_UNROLL before including smooth_tangents_impl.hpp"
+    !defined(ARMPLAN_TANGENTS_VECTOR)
+#error "define ARMPLAN_TANGENTS_TU, ARMPLAN_TANGENTS_LANES and ARMPLAN_TANGENTS_VECTOR before including smooth_tangents_impl.hpp"
 #endif
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <vector>
 
 #include "problem/smooth_tangents.hpp"
@@ -50,52 +52,80 @@ namespace armplan::tangents::ARMPLAN_TANGENTS_TU {
 namespace {
 
 // A tangent's W directions (the chunk's width, smooth_tangents.hpp's
-// kWidths) in L lanes: W padded to whole vector registers of the file's
-// instruction set. For 9, ARMPLAN_TANGENTS_LANES (10 = 5 SSE2 registers,
-// 12 = 3 AVX2 ones): with 9 GCC mixed vector and scalar code and assembled
-// registers from halves; 16 and 24 are whole registers of every set. The
-// padding lanes start at 0 and are never read out; every lane is computed on
-// its own, in the same order in every file and every width: the same bits.
-#undef ARMPLAN_LANES_LOOP
-#if ARMPLAN_TANGENTS_UNROLL
-#define ARMPLAN_LANES_LOOP _Pragma("GCC unroll 32")
-#else
-#define ARMPLAN_LANES_LOOP
-#endif
+// kWidths) in L lanes: W padded to whole registers. For 9,
+// ARMPLAN_TANGENTS_LANES (10 = 5 SSE2 registers, 12 = 3 AVX2 ones, 16 = 2
+// AVX-512 ones); 16 and 24 are whole registers of every set. The padding
+// lanes start at 0 and are never read out; every lane is computed on its
+// own, in the same order in every file and every width: the same bits.
 template <int W>
 inline constexpr int kLanes = W == 9 ? ARMPLAN_TANGENTS_LANES : W;
 static_assert(kLanes<9> >= 9);
 
+typedef double V2 __attribute__((vector_size(16)));
+typedef double V4 __attribute__((vector_size(32)));
+typedef double V8 __attribute__((vector_size(64)));
+// The widest register of the file's set that divides L.
 template <int L>
-struct alignas(L % 8 == 0 ? 64 : L % 4 == 0 ? 32 : 16) Tangent {
-  double v[L];
+inline constexpr int kPerRegister = ARMPLAN_TANGENTS_VECTOR >= 64 && L % 8 == 0   ? 8
+                                    : ARMPLAN_TANGENTS_VECTOR >= 32 && L % 4 == 0 ? 4
+                                                                                  : 2;
+template <int VL>
+struct Register;
+template <>
+struct Register<2> {
+  using type = V2;
+};
+template <>
+struct Register<4> {
+  using type = V4;
+};
+template <>
+struct Register<8> {
+  using type = V8;
 };
 
-// A joint's state at one sample and its tangents.
+template <int L>
+struct Tangent {
+  static constexpr int VL = kPerRegister<L>, R = L / VL;
+  static_assert(L % VL == 0);
+  using V = typename Register<VL>::type;
+  V r[R];
+};
+
+#define ARMPLAN_REGISTERS(T) _Pragma("GCC unroll 16") for (int rg = 0; rg < T::R; ++rg)
+
+// A joint's state at one sample and its tangents: dq and dqd, dqdd of this
+// sample and the last (dq[s & 1] is this sample's, dq[~s & 1] the last's:
+// no copy).
 template <int L>
 struct Joint {
   using T = Tangent<L>;
   double q, qd, qdd, q_prev, rx, ry, ax, ay, px, py;
-  T dq, dqd, dqdd, dq_prev, dphi, dax, day, dpx, dpy;
+  T dq[2], dqd, dqdd, dphi, dax, day, dpx, dpy;
   // The tangents of c_k (q), k c_k (qd), k (k - 1) c_k (qdd) on the segment.
   T c[6], c1[5], c2[4];
 };
 
 template <int L>
 inline void zero(Tangent<L>& y) {
-  ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) y.v[i] = 0.0;
+  ARMPLAN_REGISTERS(Tangent<L>) y.r[rg] = typename Tangent<L>::V{};
 }
 template <int L>
 inline void add_scaled(Tangent<L>& y, double a, const Tangent<L>& x) {
-  ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) y.v[i] += a * x.v[i];
+  ARMPLAN_REGISTERS(Tangent<L>) y.r[rg] += a * x.r[rg];
+}
+// The first `count` lanes from memory, the rest 0.
+template <int L>
+inline void load(Tangent<L>& y, const double* from, int count) {
+  zero(y);
+  std::memcpy(&y, from, sizeof(double) * static_cast<std::size_t>(count));
 }
 // sum_k c[k] t^k over `count` coefficients by Horner, in a local (through
 // `out` the compiler would store and reload it every step).
 template <int L>
-inline void horner(const Tangent<L>* c, int count, double t, Tangent<L>& out) {
-  Tangent<L> v = c[count - 1];
-  for (int k = count - 2; k >= 0; --k)
-    ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) v.v[i] = v.v[i] * t + c[k].v[i];
+inline void horner(const Tangent<L>* cs, int count, double t, Tangent<L>& out) {
+  Tangent<L> v = cs[count - 1];
+  for (int k = count - 2; k >= 0; --k) ARMPLAN_REGISTERS(Tangent<L>) v.r[rg] = v.r[rg] * t + cs[k].r[rg];
   out = v;
 }
 // A joint's coefficients (or derivative products) in the caller's arrays, as
@@ -106,13 +136,16 @@ struct Coefficients {
   double operator[](int k) const { return p[k]; }
 };
 
+// row[0 .. width - 1] = a x (a copy of W, the pass's width, inlined; of
+// fewer, the C library's).
 template <int W, int L>
 inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
-  if (width == W) {
-    ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) row[i] = a * x.v[i];
-  } else {
-    for (int i = 0; i < width; ++i) row[i] = a * x.v[i];
-  }
+  Tangent<L> y;
+  ARMPLAN_REGISTERS(Tangent<L>) y.r[rg] = a * x.r[rg];
+  if (width == W)
+    std::memcpy(row, &y, sizeof(double) * W);
+  else
+    std::memcpy(row, &y, sizeof(double) * static_cast<std::size_t>(width));
 }
 
 template <int N, int W>
@@ -126,34 +159,31 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   const double* weights = in.weights;
   std::vector<Joint<L>> joints(static_cast<std::size_t>(n));
   Joint<L>* J = joints.data();
-  Tan g, dtip_prev_x, dtip_prev_y;
+  Tan g, dtip_prev_x, dtip_prev_y, none;
   zero(g);
   zero(dtip_prev_x);
   zero(dtip_prev_y);
+  zero(none);
   double tip_prev_x = 0.0, tip_prev_y = 0.0;
   int sample = 0;
   for (int sg = 0; sg < in.segments; ++sg) {
     const double dur = in.durations[sg];
     Tan ddur;
-    zero(ddur);
-    ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) ddur.v[i] = in.duration_tangents[sg * W + i];
+    load(ddur, in.duration_tangents + sg * W, W);
     add_scaled(g, weights[3], ddur);
     const bool quintic = sg + 1 == in.segments;
     const int terms = quintic ? 6 : 5;
     for (int j = 0; j < n; ++j) {
       const double* ct = in.coefficient_tangents + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6 * W;
       Joint<L>& jt = J[j];
-      for (int k = 0; k < 6; ++k) {
-        zero(jt.c[k]);
-        ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) jt.c[k].v[i] = ct[k * W + i];
-      }
-      for (int k = 1; k < 6; ++k)
-        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) jt.c1[k - 1].v[i] = k * jt.c[k].v[i];
+      for (int k = 0; k < 6; ++k) load(jt.c[k], ct + k * W, W);
+      for (int k = 1; k < 6; ++k) ARMPLAN_REGISTERS(Tan) jt.c1[k - 1].r[rg] = static_cast<double>(k) * jt.c[k].r[rg];
       for (int k = 2; k < 6; ++k)
-        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) jt.c2[k - 2].v[i] = k * (k - 1) * jt.c[k].v[i];
+        ARMPLAN_REGISTERS(Tan) jt.c2[k - 2].r[rg] = static_cast<double>(k * (k - 1)) * jt.c[k].r[rg];
     }
     for (int k = (sg == 0 ? 0 : 1); k < in.per_segment; ++k) {
       const bool first = sg == 0 && k == 0;
+      const int now = sample & 1, before = now ^ 1;
       const double frac = static_cast<double>(k) / (in.per_segment - 1);
       const double t = dur * frac;
       for (int j = 0; j < n; ++j) {
@@ -167,8 +197,8 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
         else
           Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &jt.q,
                                                       &jt.qd, &jt.qdd);
-        horner(jt.c, terms, t, jt.dq);
-        add_scaled(jt.dq, jt.qd * frac, ddur);
+        horner(jt.c, terms, t, jt.dq[now]);
+        add_scaled(jt.dq[now], jt.qd * frac, ddur);
         if (in.dynamics) {
           const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
           horner(jt.c1, terms - 1, t, jt.dqd);
@@ -177,53 +207,50 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           add_scaled(jt.dqdd, jerk * frac, ddur);
         }
       }
-      // Kinematics and the forward pass of the dynamics.
+      // Kinematics and the forward pass of the dynamics: each joint's
+      // tangents from the joint's before it (none for the first).
       double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
-      Tan dph, dw, dal, da_x, da_y, dp_x, dp_y;
-      zero(dph);
+      Tan dw, dal;
       zero(dw);
       zero(dal);
-      zero(da_x);
-      zero(da_y);
-      zero(dp_x);
-      zero(dp_y);
+      const Tan *dph = &none, *dp_x = &none, *dp_y = &none, *da_x = &none, *da_y = &none;
       for (int l = 0; l < n; ++l) {
         Joint<L>& jt = J[l];
-        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) dph.v[i] += jt.dq.v[i];
+        ARMPLAN_REGISTERS(Tan) jt.dphi.r[rg] = dph->r[rg] + jt.dq[now].r[rg];
+        dph = &jt.dphi;
         // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
         const double* pos = in.positions + (static_cast<std::ptrdiff_t>(sample) * n + l) * 2;
         const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
         p_x = pos[0];
         p_y = pos[1];
-        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
-          dp_x.v[i] -= r_y * dph.v[i];
-          dp_y.v[i] += r_x * dph.v[i];
+        ARMPLAN_REGISTERS(Tan) {
+          jt.dpx.r[rg] = dp_x->r[rg] - r_y * dph->r[rg];
+          jt.dpy.r[rg] = dp_y->r[rg] + r_x * dph->r[rg];
         }
+        dp_x = &jt.dpx;
+        dp_y = &jt.dpy;
         jt.px = p_x;
         jt.py = p_y;
-        jt.dpx = dp_x;
-        jt.dpy = dp_y;
         if (in.dynamics) {
           w += jt.qd;
           alpha += jt.qdd;
           const double w2 = w * w;
           const double kx = w2 * r_y - alpha * r_x, ky = -alpha * r_y - w2 * r_x;
           const double wx = 2.0 * w * r_x, wy = 2.0 * w * r_y;
-          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
-            dw.v[i] += jt.dqd.v[i];
-            dal.v[i] += jt.dqdd.v[i];
-            da_x.v[i] += -r_y * dal.v[i] - wx * dw.v[i] + kx * dph.v[i];
-            da_y.v[i] += r_x * dal.v[i] - wy * dw.v[i] + ky * dph.v[i];
+          ARMPLAN_REGISTERS(Tan) {
+            dw.r[rg] += jt.dqd.r[rg];
+            dal.r[rg] += jt.dqdd.r[rg];
+            jt.dax.r[rg] = da_x->r[rg] + (-r_y * dal.r[rg] - wx * dw.r[rg] + kx * dph->r[rg]);
+            jt.day.r[rg] = da_y->r[rg] + (r_x * dal.r[rg] - wy * dw.r[rg] + ky * dph->r[rg]);
           }
+          da_x = &jt.dax;
+          da_y = &jt.day;
           a_x += -alpha * r_y - w2 * r_x;
           a_y += alpha * r_x - w2 * r_y;
           jt.rx = r_x;
           jt.ry = r_y;
           jt.ax = a_x;
           jt.ay = a_y;
-          jt.dax = da_x;
-          jt.day = da_y;
-          jt.dphi = dph;
         }
       }
       const Joint<L>& tip = J[n - 1];
@@ -233,13 +260,13 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           const Joint<L>& jt = J[l];
           const double dd = jt.q - jt.q_prev;
           const double a = weights[1] * dd / std::sqrt(dd * dd + e2);
-          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) g.v[i] += a * (jt.dq.v[i] - jt.dq_prev.v[i]);
+          ARMPLAN_REGISTERS(Tan) g.r[rg] += a * (jt.dq[now].r[rg] - jt.dq[before].r[rg]);
         }
         const double dx = tip.px - tip_prev_x, dy = tip.py - tip_prev_y;
         const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
         const double bx = b * dx, by = b * dy;
-        ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i)
-          g.v[i] += bx * (tip.dpx.v[i] - dtip_prev_x.v[i]) + by * (tip.dpy.v[i] - dtip_prev_y.v[i]);
+        ARMPLAN_REGISTERS(Tan)
+        g.r[rg] += bx * (tip.dpx.r[rg] - dtip_prev_x.r[rg]) + by * (tip.dpy.r[rg] - dtip_prev_y.r[rg]);
       }
       if (in.dynamics) {
         double* rows = jacobian + static_cast<std::ptrdiff_t>(sample) * per_sample * dim + in.c0;
@@ -256,10 +283,10 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           f_y += m * jt.ay;
           torque += jt.rx * f_y - jt.ry * f_x;
           const double kphi = -jt.ry * f_y - jt.rx * f_x;
-          ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) {
-            df_x.v[i] += m * jt.dax.v[i];
-            df_y.v[i] += m * jt.day.v[i];
-            dt.v[i] += kphi * jt.dphi.v[i] + jt.rx * df_y.v[i] - jt.ry * df_x.v[i];
+          ARMPLAN_REGISTERS(Tan) {
+            df_x.r[rg] += m * jt.dax.r[rg];
+            df_y.r[rg] += m * jt.day.r[rg];
+            dt.r[rg] += kphi * jt.dphi.r[rg] + jt.rx * df_y.r[rg] - jt.ry * df_x.r[rg];
           }
           const double r = torque / in.limits[l];
           write_row<W>(rows + static_cast<std::ptrdiff_t>(l) * dim, width, 2.0 * r / in.limits[l], dt);
@@ -281,12 +308,12 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
             const double pu_x = u * wx, pu_y = u * wy;
             Tan dd2;
             if (l == 0) {
-              ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i) dd2.v[i] = pu_x * jt.dpx.v[i] + pu_y * jt.dpy.v[i];
+              ARMPLAN_REGISTERS(Tan) dd2.r[rg] = pu_x * jt.dpx.r[rg] + pu_y * jt.dpy.r[rg];
             } else {
               const Joint<L>& base = J[l - 1];
-              ARMPLAN_LANES_LOOP for (int i = 0; i < L; ++i)
-                dd2.v[i] = bu_x * base.dpx.v[i] + bu_y * base.dpy.v[i] + pu_x * jt.dpx.v[i] +
-                           pu_y * jt.dpy.v[i];
+              ARMPLAN_REGISTERS(Tan)
+              dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
+                         pu_y * jt.dpy.r[rg];
             }
             write_row<W>(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
             b_x = jt.px;
@@ -294,10 +321,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
           }
         }
       }
-      for (int l = 0; l < n; ++l) {
-        J[l].q_prev = J[l].q;
-        J[l].dq_prev = J[l].dq;
-      }
+      for (int l = 0; l < n; ++l) J[l].q_prev = J[l].q;
       tip_prev_x = tip.px;
       tip_prev_y = tip.py;
       dtip_prev_x = tip.dpx;
@@ -305,8 +329,10 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
       ++sample;
     }
   }
-  ARMPLAN_LANES_LOOP for (int i = 0; i < W; ++i) gradient[i] = g.v[i];
+  std::memcpy(gradient, &g, sizeof(double) * W);
 }
+
+#undef ARMPLAN_REGISTERS
 
 }  // namespace
 
