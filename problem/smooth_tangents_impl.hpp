@@ -42,6 +42,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -136,17 +137,35 @@ struct Coefficients {
   double operator[](int k) const { return p[k]; }
 };
 
-// row[0 .. width - 1] = a x (a copy of W, the pass's width, inlined; of
-// fewer, the C library's).
+// row[0 .. width - 1] = a x: whole registers stored as they are (unaligned),
+// the lanes of a last, partial one one by one (a pass narrower than its
+// width: the last chunk, or 23 genes in 24 lanes).
 template <int W, int L>
 inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
-  Tangent<L> y;
-  ARMPLAN_REGISTERS(Tangent<L>) y.r[rg] = a * x.r[rg];
-  if (width == W)
-    std::memcpy(row, &y, sizeof(double) * W);
-  else
-    std::memcpy(row, &y, sizeof(double) * static_cast<std::size_t>(width));
+  using T = Tangent<L>;
+  constexpr int VL = T::VL;
+  const int whole = width / VL;
+  ARMPLAN_REGISTERS(T) {
+    const typename T::V y = a * x.r[rg];
+    if (rg < whole) {
+      std::memcpy(row + rg * VL, &y, sizeof y);
+    } else if (rg == whole) {
+      for (int i = 0; i < width - whole * VL; ++i) row[rg * VL + i] = y[i];
+    }
+  }
 }
+
+
+// A block of samples' scalars (the value code's chain: polynomials,
+// kinematics, dynamics, the rows' factors), computed before their tangents,
+// which then only read them (a few percent faster than interleaved on the
+// AVX2 host; bench/README.md). Per sample: t and the tip path's two
+// factors, then per joint the factors below, then per obstacle and link the
+// clearance row's four.
+enum : int { kT, kBx, kBy, kSample };
+enum : int { kQdf, kQddf, kJerkf, kRx, kRy, kKx, kKy, kWx, kWy, kTravel, kKphi, kRow, kJoint };
+enum : int { kBux, kBuy, kPux, kPuy, kLink };
+inline constexpr int kBlock = 8;  // samples per block
 
 template <int N, int W>
 void kernel(const Input& in, double* gradient, double* jacobian) {
@@ -159,12 +178,19 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   const double* weights = in.weights;
   std::vector<Joint<L>> joints(static_cast<std::size_t>(n));
   Joint<L>* J = joints.data();
+  const int stride = kSample + n * kJoint + in.obstacle_count * n * kLink;
+  std::vector<double> tape(static_cast<std::size_t>(stride) * kBlock);
   Tan g, dtip_prev_x, dtip_prev_y, none;
   zero(g);
   zero(dtip_prev_x);
   zero(dtip_prev_y);
   zero(none);
+  // The values that run from sample to sample.
   double tip_prev_x = 0.0, tip_prev_y = 0.0;
+  std::vector<double> q_prev(static_cast<std::size_t>(n), 0.0);
+  // A sample's joint angles, accelerations, end points.
+  std::vector<double> scratch(static_cast<std::size_t>(5 * n));
+  double *qs = scratch.data(), *ax = qs + n, *ay = ax + n, *pxs = ay + n, *pys = pxs + n;
   int sample = 0;
   for (int sg = 0; sg < in.segments; ++sg) {
     const double dur = in.durations[sg];
@@ -181,158 +207,213 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
       for (int k = 2; k < 6; ++k)
         ARMPLAN_REGISTERS(Tan) jt.c2[k - 2].r[rg] = static_cast<double>(k * (k - 1)) * jt.c[k].r[rg];
     }
-    for (int k = (sg == 0 ? 0 : 1); k < in.per_segment; ++k) {
-      const bool first = sg == 0 && k == 0;
-      const int now = sample & 1, before = now ^ 1;
-      const double frac = static_cast<double>(k) / (in.per_segment - 1);
-      const double t = dur * frac;
-      for (int j = 0; j < n; ++j) {
-        Joint<L>& jt = J[j];
-        const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + j) * 6;
-        const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + j) * 5;
-        // The values as the value code computes them.
-        if (quintic)
-          Trajectory<double>::joint_polynomial<true>(Coefficients{c}, Coefficients{e}, t, &jt.q,
-                                                     &jt.qd, &jt.qdd);
-        else
-          Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &jt.q,
-                                                      &jt.qd, &jt.qdd);
-        horner(jt.c, terms, t, jt.dq[now]);
-        add_scaled(jt.dq[now], jt.qd * frac, ddur);
-        if (in.dynamics) {
-          const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
-          horner(jt.c1, terms - 1, t, jt.dqd);
-          add_scaled(jt.dqd, jt.qdd * frac, ddur);
-          horner(jt.c2, terms - 2, t, jt.dqdd);
-          add_scaled(jt.dqdd, jerk * frac, ddur);
-        }
-      }
-      // Kinematics and the forward pass of the dynamics: each joint's
-      // tangents from the joint's before it (none for the first).
-      double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
-      Tan dw, dal;
-      zero(dw);
-      zero(dal);
-      const Tan *dph = &none, *dp_x = &none, *dp_y = &none, *da_x = &none, *da_y = &none;
-      for (int l = 0; l < n; ++l) {
-        Joint<L>& jt = J[l];
-        ARMPLAN_REGISTERS(Tan) jt.dphi.r[rg] = dph->r[rg] + jt.dq[now].r[rg];
-        dph = &jt.dphi;
-        // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
-        const double* pos = in.positions + (static_cast<std::ptrdiff_t>(sample) * n + l) * 2;
-        const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
-        p_x = pos[0];
-        p_y = pos[1];
-        ARMPLAN_REGISTERS(Tan) {
-          jt.dpx.r[rg] = dp_x->r[rg] - r_y * dph->r[rg];
-          jt.dpy.r[rg] = dp_y->r[rg] + r_x * dph->r[rg];
-        }
-        dp_x = &jt.dpx;
-        dp_y = &jt.dpy;
-        jt.px = p_x;
-        jt.py = p_y;
-        if (in.dynamics) {
-          w += jt.qd;
-          alpha += jt.qdd;
-          const double w2 = w * w;
-          const double kx = w2 * r_y - alpha * r_x, ky = -alpha * r_y - w2 * r_x;
-          const double wx = 2.0 * w * r_x, wy = 2.0 * w * r_y;
-          ARMPLAN_REGISTERS(Tan) {
-            dw.r[rg] += jt.dqd.r[rg];
-            dal.r[rg] += jt.dqdd.r[rg];
-            jt.dax.r[rg] = da_x->r[rg] + (-r_y * dal.r[rg] - wx * dw.r[rg] + kx * dph->r[rg]);
-            jt.day.r[rg] = da_y->r[rg] + (r_x * dal.r[rg] - wy * dw.r[rg] + ky * dph->r[rg]);
-          }
-          da_x = &jt.dax;
-          da_y = &jt.day;
-          a_x += -alpha * r_y - w2 * r_x;
-          a_y += alpha * r_x - w2 * r_y;
-          jt.rx = r_x;
-          jt.ry = r_y;
-          jt.ax = a_x;
-          jt.ay = a_y;
-        }
-      }
-      const Joint<L>& tip = J[n - 1];
-      // The objective: joint travel and the tip's path (smoothed).
-      if (!first) {
+    const int k_first = sg == 0 ? 0 : 1;
+    for (int k0 = k_first; k0 < in.per_segment; k0 += kBlock) {
+      const int k_end = std::min(k0 + kBlock, in.per_segment);
+      // The scalars of the block, as the value code computes them.
+      for (int k = k0; k < k_end; ++k) {
+        double* at = tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride;
+        const int s_index = sample + (k - k0);
+        const bool first = sg == 0 && k == 0;
+        const double frac = static_cast<double>(k) / (in.per_segment - 1);
+        const double t = dur * frac;
+        at[kT] = t;
+        double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
         for (int l = 0; l < n; ++l) {
-          const Joint<L>& jt = J[l];
-          const double dd = jt.q - jt.q_prev;
-          const double a = weights[1] * dd / std::sqrt(dd * dd + e2);
-          ARMPLAN_REGISTERS(Tan) g.r[rg] += a * (jt.dq[now].r[rg] - jt.dq[before].r[rg]);
-        }
-        const double dx = tip.px - tip_prev_x, dy = tip.py - tip_prev_y;
-        const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
-        const double bx = b * dx, by = b * dy;
-        ARMPLAN_REGISTERS(Tan)
-        g.r[rg] += bx * (tip.dpx.r[rg] - dtip_prev_x.r[rg]) + by * (tip.dpy.r[rg] - dtip_prev_y.r[rg]);
-      }
-      if (in.dynamics) {
-        double* rows = jacobian + static_cast<std::ptrdiff_t>(sample) * per_sample * dim + in.c0;
-        // The backward pass: the torque rows.
-        double f_x = 0.0, f_y = 0.0, torque = 0.0;
-        Tan df_x, df_y, dt;
-        zero(df_x);
-        zero(df_y);
-        zero(dt);
-        for (int l = n - 1; l >= 0; --l) {
-          const Joint<L>& jt = J[l];
-          const double m = in.masses[l];
-          f_x += m * jt.ax;
-          f_y += m * jt.ay;
-          torque += jt.rx * f_y - jt.ry * f_x;
-          const double kphi = -jt.ry * f_y - jt.rx * f_x;
-          ARMPLAN_REGISTERS(Tan) {
-            df_x.r[rg] += m * jt.dax.r[rg];
-            df_y.r[rg] += m * jt.day.r[rg];
-            dt.r[rg] += kphi * jt.dphi.r[rg] + jt.rx * df_y.r[rg] - jt.ry * df_x.r[rg];
+          double* jo = at + kSample + l * kJoint;
+          const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + l) * 6;
+          const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + l) * 5;
+          double q, qd, qdd;
+          if (quintic)
+            Trajectory<double>::joint_polynomial<true>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
+                                                       &qdd);
+          else
+            Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
+                                                        &qdd);
+          qs[l] = q;
+          jo[kQdf] = qd * frac;
+          if (in.dynamics) {
+            const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
+            jo[kQddf] = qdd * frac;
+            jo[kJerkf] = jerk * frac;
           }
-          const double r = torque / in.limits[l];
-          write_row<W>(rows + static_cast<std::ptrdiff_t>(l) * dim, width, 2.0 * r / in.limits[l], dt);
+          // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
+          const double* pos = in.positions + (static_cast<std::ptrdiff_t>(s_index) * n + l) * 2;
+          const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
+          p_x = pos[0];
+          p_y = pos[1];
+          pxs[l] = p_x;
+          pys[l] = p_y;
+          jo[kRx] = r_x;
+          jo[kRy] = r_y;
+          if (in.dynamics) {
+            w += qd;
+            alpha += qdd;
+            const double w2 = w * w;
+            jo[kKx] = w2 * r_y - alpha * r_x;
+            jo[kKy] = -alpha * r_y - w2 * r_x;
+            jo[kWx] = 2.0 * w * r_x;
+            jo[kWy] = 2.0 * w * r_y;
+            a_x += -alpha * r_y - w2 * r_x;
+            a_y += alpha * r_x - w2 * r_y;
+            ax[l] = a_x;
+            ay[l] = a_y;
+          }
         }
-        // The clearance rows.
-        for (int o = 0; o < in.obstacle_count; ++o) {
-          const double ox = in.obstacles[3 * o], oy = in.obstacles[3 * o + 1];
-          const double R = in.obstacles[3 * o + 2];
-          const double kr = -2.0 / (R * R);
-          double b_x = 0.0, b_y = 0.0;
+        // The objective: joint travel and the tip's path (smoothed).
+        if (!first) {
+          for (int l = 0; l < n; ++l) {
+            const double dd = qs[l] - q_prev[l];
+            at[kSample + l * kJoint + kTravel] = weights[1] * dd / std::sqrt(dd * dd + e2);
+          }
+          const double dx = pxs[n - 1] - tip_prev_x, dy = pys[n - 1] - tip_prev_y;
+          const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
+          at[kBx] = b * dx;
+          at[kBy] = b * dy;
+        }
+        if (in.dynamics) {
+          // The backward pass: the torque rows' factors.
+          double f_x = 0.0, f_y = 0.0, torque = 0.0;
+          for (int l = n - 1; l >= 0; --l) {
+            double* jo = at + kSample + l * kJoint;
+            const double m = in.masses[l];
+            f_x += m * ax[l];
+            f_y += m * ay[l];
+            torque += jo[kRx] * f_y - jo[kRy] * f_x;
+            jo[kKphi] = -jo[kRy] * f_y - jo[kRx] * f_x;
+            const double r = torque / in.limits[l];
+            jo[kRow] = 2.0 * r / in.limits[l];
+          }
+          // The clearance rows' factors.
+          for (int o = 0; o < in.obstacle_count; ++o) {
+            const double ox = in.obstacles[3 * o], oy = in.obstacles[3 * o + 1];
+            double b_x = 0.0, b_y = 0.0;
+            for (int l = 0; l < n; ++l) {
+              double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
+              const double ex = pxs[l] - b_x, ey = pys[l] - b_y;
+              double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
+              if (u < 0.0) u = 0.0;
+              if (u > 1.0) u = 1.0;
+              const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
+              li[kBux] = (1.0 - u) * wx;
+              li[kBuy] = (1.0 - u) * wy;
+              li[kPux] = u * wx;
+              li[kPuy] = u * wy;
+              b_x = pxs[l];
+              b_y = pys[l];
+            }
+          }
+        }
+        for (int l = 0; l < n; ++l) q_prev[l] = qs[l];
+        tip_prev_x = pxs[n - 1];
+        tip_prev_y = pys[n - 1];
+      }
+      // The tangents of the block.
+      for (int k = k0; k < k_end; ++k, ++sample) {
+        const double* at = tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride;
+        const bool first = sg == 0 && k == 0;
+        const int now = sample & 1, before = now ^ 1;
+        const double t = at[kT];
+        for (int j = 0; j < n; ++j) {
+          Joint<L>& jt = J[j];
+          const double* jo = at + kSample + j * kJoint;
+          horner(jt.c, terms, t, jt.dq[now]);
+          add_scaled(jt.dq[now], jo[kQdf], ddur);
+          if (in.dynamics) {
+            horner(jt.c1, terms - 1, t, jt.dqd);
+            add_scaled(jt.dqd, jo[kQddf], ddur);
+            horner(jt.c2, terms - 2, t, jt.dqdd);
+            add_scaled(jt.dqdd, jo[kJerkf], ddur);
+          }
+        }
+        // Kinematics and the forward pass of the dynamics: each joint's
+        // tangents from the joint's before it (none for the first).
+        Tan dw, dal;
+        zero(dw);
+        zero(dal);
+        const Tan *dph = &none, *dp_x = &none, *dp_y = &none, *da_x = &none, *da_y = &none;
+        for (int l = 0; l < n; ++l) {
+          Joint<L>& jt = J[l];
+          const double* jo = at + kSample + l * kJoint;
+          const double r_x = jo[kRx], r_y = jo[kRy];
+          ARMPLAN_REGISTERS(Tan) jt.dphi.r[rg] = dph->r[rg] + jt.dq[now].r[rg];
+          dph = &jt.dphi;
+          ARMPLAN_REGISTERS(Tan) {
+            jt.dpx.r[rg] = dp_x->r[rg] - r_y * dph->r[rg];
+            jt.dpy.r[rg] = dp_y->r[rg] + r_x * dph->r[rg];
+          }
+          dp_x = &jt.dpx;
+          dp_y = &jt.dpy;
+          if (in.dynamics) {
+            const double kx = jo[kKx], ky = jo[kKy], wx = jo[kWx], wy = jo[kWy];
+            ARMPLAN_REGISTERS(Tan) {
+              dw.r[rg] += jt.dqd.r[rg];
+              dal.r[rg] += jt.dqdd.r[rg];
+              jt.dax.r[rg] = da_x->r[rg] + (-r_y * dal.r[rg] - wx * dw.r[rg] + kx * dph->r[rg]);
+              jt.day.r[rg] = da_y->r[rg] + (r_x * dal.r[rg] - wy * dw.r[rg] + ky * dph->r[rg]);
+            }
+            da_x = &jt.dax;
+            da_y = &jt.day;
+          }
+        }
+        const Joint<L>& tip = J[n - 1];
+        // The objective.
+        if (!first) {
           for (int l = 0; l < n; ++l) {
             const Joint<L>& jt = J[l];
-            const double ex = jt.px - b_x, ey = jt.py - b_y;
-            double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
-            if (u < 0.0) u = 0.0;
-            if (u > 1.0) u = 1.0;
-            const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
-            const double bu_x = (1.0 - u) * wx, bu_y = (1.0 - u) * wy;
-            const double pu_x = u * wx, pu_y = u * wy;
-            Tan dd2;
-            if (l == 0) {
-              ARMPLAN_REGISTERS(Tan) dd2.r[rg] = pu_x * jt.dpx.r[rg] + pu_y * jt.dpy.r[rg];
-            } else {
-              const Joint<L>& base = J[l - 1];
-              ARMPLAN_REGISTERS(Tan)
-              dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
-                         pu_y * jt.dpy.r[rg];
+            const double a = at[kSample + l * kJoint + kTravel];
+            ARMPLAN_REGISTERS(Tan) g.r[rg] += a * (jt.dq[now].r[rg] - jt.dq[before].r[rg]);
+          }
+          const double bx = at[kBx], by = at[kBy];
+          ARMPLAN_REGISTERS(Tan)
+          g.r[rg] += bx * (tip.dpx.r[rg] - dtip_prev_x.r[rg]) + by * (tip.dpy.r[rg] - dtip_prev_y.r[rg]);
+        }
+        if (in.dynamics) {
+          double* rows = jacobian + static_cast<std::ptrdiff_t>(sample) * per_sample * dim + in.c0;
+          // The backward pass: the torque rows.
+          Tan df_x, df_y, dt;
+          zero(df_x);
+          zero(df_y);
+          zero(dt);
+          for (int l = n - 1; l >= 0; --l) {
+            const Joint<L>& jt = J[l];
+            const double* jo = at + kSample + l * kJoint;
+            const double m = in.masses[l], kphi = jo[kKphi], rx = jo[kRx], ry = jo[kRy];
+            ARMPLAN_REGISTERS(Tan) {
+              df_x.r[rg] += m * jt.dax.r[rg];
+              df_y.r[rg] += m * jt.day.r[rg];
+              dt.r[rg] += kphi * jt.dphi.r[rg] + rx * df_y.r[rg] - ry * df_x.r[rg];
             }
-            write_row<W>(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
-            b_x = jt.px;
-            b_y = jt.py;
+            write_row<W>(rows + static_cast<std::ptrdiff_t>(l) * dim, width, jo[kRow], dt);
+          }
+          // The clearance rows.
+          for (int o = 0; o < in.obstacle_count; ++o) {
+            const double R = in.obstacles[3 * o + 2];
+            const double kr = -2.0 / (R * R);
+            for (int l = 0; l < n; ++l) {
+              const Joint<L>& jt = J[l];
+              const double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
+              const double bu_x = li[kBux], bu_y = li[kBuy], pu_x = li[kPux], pu_y = li[kPuy];
+              Tan dd2;
+              if (l == 0) {
+                ARMPLAN_REGISTERS(Tan) dd2.r[rg] = pu_x * jt.dpx.r[rg] + pu_y * jt.dpy.r[rg];
+              } else {
+                const Joint<L>& base = J[l - 1];
+                ARMPLAN_REGISTERS(Tan)
+                dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
+                            pu_y * jt.dpy.r[rg];
+              }
+              write_row<W>(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
+            }
           }
         }
+        dtip_prev_x = tip.dpx;
+        dtip_prev_y = tip.dpy;
       }
-      for (int l = 0; l < n; ++l) J[l].q_prev = J[l].q;
-      tip_prev_x = tip.px;
-      tip_prev_y = tip.py;
-      dtip_prev_x = tip.dpx;
-      dtip_prev_y = tip.dpy;
-      ++sample;
     }
   }
   std::memcpy(gradient, &g, sizeof(double) * W);
 }
-
-#undef ARMPLAN_REGISTERS
 
 }  // namespace
 
