@@ -40,9 +40,9 @@
 #error "define ARMPLAN_TANGENTS_TU, ARMPLAN_TANGENTS_LANES and ARMPLAN_TANGENTS_VECTOR before including smooth_tangents_impl.hpp"
 #endif
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -95,13 +95,11 @@ struct Tangent {
 
 #define ARMPLAN_REGISTERS(T) _Pragma("GCC unroll 16") for (int rg = 0; rg < T::R; ++rg)
 
-// A joint's state at one sample and its tangents: dq and dqd, dqdd of this
-// sample and the last (dq[s & 1] is this sample's, dq[~s & 1] the last's:
-// no copy).
+// A joint's tangents at one sample (its values are on the tape, below): dq
+// of this sample and the last (dq[s & 1] is sample s's: no copy).
 template <int L>
 struct Joint {
   using T = Tangent<L>;
-  double q, qd, qdd, q_prev, rx, ry, ax, ay, px, py;
   T dq[2], dqd, dqdd, dphi, dax, day, dpx, dpy;
   // The tangents of c_k (q), k c_k (qd), k (k - 1) c_k (qdd) on the segment.
   T c[6], c1[5], c2[4];
@@ -414,6 +412,8 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   }
   std::memcpy(gradient, &g, sizeof(double) * W);
 }
+
+#undef ARMPLAN_REGISTERS
 
 }  // namespace
 
