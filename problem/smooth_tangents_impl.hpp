@@ -40,7 +40,6 @@
 #error "define ARMPLAN_TANGENTS_TU, ARMPLAN_TANGENTS_LANES and ARMPLAN_TANGENTS_VECTOR before including smooth_tangents_impl.hpp"
 #endif
 
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstring>
@@ -154,6 +153,23 @@ inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
 }
 
 
+// Zeroed doubles, a type of this file's own: std::vector<double> would
+// instantiate templates (its fill) that other files emit too, one symbol to
+// the linker (tests/simd_symbols.sh; an unoptimized or ASan build keeps them
+// out of line).
+class Doubles {
+ public:
+  explicit Doubles(std::size_t count) : p_(new double[count]()) {}
+  ~Doubles() { delete[] p_; }
+  Doubles(const Doubles&) = delete;
+  Doubles& operator=(const Doubles&) = delete;
+  double* data() { return p_; }
+  double& operator[](std::size_t i) { return p_[i]; }
+
+ private:
+  double* p_;
+};
+
 // A block of samples' scalars (the value code's chain: polynomials,
 // kinematics, dynamics, the rows' factors), computed before their tangents,
 // which then only read them (a few percent faster than interleaved on the
@@ -177,7 +193,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   std::vector<Joint<L>> joints(static_cast<std::size_t>(n));
   Joint<L>* J = joints.data();
   const int stride = kSample + n * kJoint + in.obstacle_count * n * kLink;
-  std::vector<double> tape(static_cast<std::size_t>(stride) * kBlock);
+  Doubles tape(static_cast<std::size_t>(stride) * kBlock);
   Tan g, dtip_prev_x, dtip_prev_y, none;
   zero(g);
   zero(dtip_prev_x);
@@ -185,9 +201,9 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   zero(none);
   // The values that run from sample to sample.
   double tip_prev_x = 0.0, tip_prev_y = 0.0;
-  std::vector<double> q_prev(static_cast<std::size_t>(n), 0.0);
+  Doubles q_prev(static_cast<std::size_t>(n));
   // A sample's joint angles, accelerations, end points.
-  std::vector<double> scratch(static_cast<std::size_t>(5 * n));
+  Doubles scratch(static_cast<std::size_t>(5 * n));
   double *qs = scratch.data(), *ax = qs + n, *ay = ax + n, *pxs = ay + n, *pys = pxs + n;
   int sample = 0;
   for (int sg = 0; sg < in.segments; ++sg) {
@@ -207,7 +223,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
     }
     const int k_first = sg == 0 ? 0 : 1;
     for (int k0 = k_first; k0 < in.per_segment; k0 += kBlock) {
-      const int k_end = std::min(k0 + kBlock, in.per_segment);
+      const int k_end = k0 + kBlock < in.per_segment ? k0 + kBlock : in.per_segment;
       // The scalars of the block, as the value code computes them.
       for (int k = k0; k < k_end; ++k) {
         double* at = tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride;
