@@ -137,7 +137,7 @@ struct Coefficients {
 // row[0 .. width - 1] = a x: whole registers stored as they are (unaligned),
 // the lanes of a last, partial one one by one (a pass narrower than its
 // width: the last chunk, or 23 genes in 24 lanes).
-template <int W, int L>
+template <int L>
 inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
   using T = Tangent<L>;
   constexpr int VL = T::VL;
@@ -151,7 +151,6 @@ inline void write_row(double* row, int width, double a, const Tangent<L>& x) {
     }
   }
 }
-
 
 // Zeroed doubles, a type of this file's own: std::vector<double> would
 // instantiate templates (its fill) that other files emit too, one symbol to
@@ -398,7 +397,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
               df_y.r[rg] += m * jt.day.r[rg];
               dt.r[rg] += kphi * jt.dphi.r[rg] + rx * df_y.r[rg] - ry * df_x.r[rg];
             }
-            write_row<W>(rows + static_cast<std::ptrdiff_t>(l) * dim, width, jo[kRow], dt);
+            write_row(rows + static_cast<std::ptrdiff_t>(l) * dim, width, jo[kRow], dt);
           }
           // The clearance rows.
           for (int o = 0; o < in.obstacle_count; ++o) {
@@ -417,7 +416,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
                 dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
                             pu_y * jt.dpy.r[rg];
               }
-              write_row<W>(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
+              write_row(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
             }
           }
         }
