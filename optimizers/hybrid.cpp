@@ -61,6 +61,21 @@ class Hybrid final : public Optimizer {
                         "cost the obstacle ones)"),
         ParamSpec::integer("far_after", 4, 1, 1000000,
                            "rejected hops in a row before one far hop"),
+        ParamSpec::real("cost_cap", 1.7, 0, 1e6,
+                        "2-3. the SLSQP runs stop where the run's nominal cost in fitness calls "
+                        "(fitness and smooth-value calls 1 each, a derivative call "
+                        "derivative_base + derivative_per_gene x genes) with the polish's share "
+                        "(polish_share, each call at the mean of a value and a derivative "
+                        "call's) would exceed this many times the budget; the run then ends as "
+                        "if its budget were the calls so far and that share. Default: at the "
+                        "default 19,000 calls, 32,300, under issue 14's 2 x the paper GA's "
+                        "16,200; 0: no cap"),
+        ParamSpec::real("derivative_base", 2, 0, 1e6,
+                        "a derivative call's nominal cost in fitness calls, its part that does "
+                        "not grow with the genes (the value and the scalar chain)"),
+        ParamSpec::real("derivative_per_gene", 0.1, 0, 1e6,
+                        "a derivative call's nominal cost in fitness calls, its part per gene "
+                        "(one tangent lane)"),
         ParamSpec::real("polish_share", 0.1, 0, 0.9,
                         "share of the budget kept for Ipopt's polish and the exact rounds"),
         ParamSpec::integer("share_rows", 1, 0, 1,
@@ -153,7 +168,37 @@ class Hybrid final : public Optimizer {
       }
       return false;
     };
-    auto left = [&] { return budget - ctx.used(); };
+    // The cost cap (cost_cap): `end` is the budget until the cap stops the
+    // SLSQP runs, then the calls so far and the polish's share (`reserve`).
+    long end = budget;
+    auto left = [&] { return end - ctx.used(); };
+    const double cap = p.real("cost_cap") * static_cast<double>(budget),
+                 derivative_cost = p.real("derivative_base") + p.real("derivative_per_gene") * dim;
+    // The reserve's estimated cost: its calls at the mean of a value call's
+    // and a derivative call's (Ipopt's polish makes mostly value calls, its
+    // line search's; SLSQP's exact rounds about as many of each).
+    const double reserve_cost = static_cast<double>(reserve) * (1 + derivative_cost) / 2;
+    bool capped = false;
+    long capped_at = 0;
+    // The calls an SLSQP run of stages 2-3 may make (at most `want`): those
+    // the budget leaves beside the reserve, and within the cap those whose
+    // cost at the derivative's (the dearest kind) keeps the cost so far, theirs
+    // and the reserve's estimated cost under it. Where the cap is what limits
+    // them, the run is `capped` from then on.
+    auto allowed = [&](long want) {
+      const long by_budget = std::min(want, left() - reserve);
+      if (cap <= 0 || capped) return by_budget;  // once capped, `end` holds the cap
+      const CallCounts c = ctx.calls();
+      const double spent = static_cast<double>(c.fitness + c.penalized + c.smooth_value) +
+                           derivative_cost * static_cast<double>(c.smooth_derivatives);
+      const double room = (cap - spent - reserve_cost) / derivative_cost;
+      const long by_cap = room > 0 ? static_cast<long>(room) : 0;
+      if (by_cap >= by_budget) return by_budget;
+      capped = true;
+      capped_at = ctx.used();
+      end = capped_at + by_cap + reserve;
+      return by_cap;
+    };
     // The exchange rows found so far (share_rows): the local runs are made
     // on this view of the problem, so a run starts with the points between
     // the samples where earlier runs' optima broke a limit.
@@ -288,7 +333,7 @@ class Hybrid final : public Optimizer {
     std::uint64_t stream = 1;
     int slowed_starts = 0;
     for (std::vector<double> x0 : starts) {
-      if (left() - reserve < 1) break;
+      if (allowed(local_budget) < 1) break;
       // A start over a torque limit on the dense grid is traversed slower
       // first, if that keeps the limits (retime_starts): that point is an
       // answer itself, and SLSQP starts from it inside the limits (from the
@@ -308,7 +353,7 @@ class Hybrid final : public Optimizer {
         }
       }
       Result r = local->minimize(
-          on(), options(&x0, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+          on(), options(&x0, allowed(local_budget), ctx.seed + 7919 * stream++));
       ++refined;
       consider(r);
       keep_rows(r);
@@ -322,7 +367,7 @@ class Hybrid final : public Optimizer {
                          p.integer("far_after"));
     const long reset_genes = p.integer("reset_genes");
     int hops = 0, accepted = 0, far = 0;
-    while (left() - reserve >= std::min(local_budget, 50L)) {
+    for (long calls; (calls = allowed(local_budget)) >= std::min(local_budget, 50L);) {
       std::vector<double> y = best;
       if (reset_genes > 0) {
         y = reset_hop(std::move(y), problem.lower(), problem.upper(), reset_genes, rng);
@@ -334,8 +379,7 @@ class Hybrid final : public Optimizer {
           y[i] = std::clamp(y[i] + step * (hi - lo) * rng.uniform(-1.0, 1.0), lo, hi);
         }
       }
-      Result r = local->minimize(
-          on(), options(&y, std::min(local_budget, left() - reserve), ctx.seed + 7919 * stream++));
+      Result r = local->minimize(on(), options(&y, calls, ctx.seed + 7919 * stream++));
       ++hops;
       const bool better = consider(r);
       accepted += better;
@@ -477,7 +521,10 @@ class Hybrid final : public Optimizer {
                   (reset_genes > 0 ? std::to_string(reset_genes) + " genes redrawn each"
                                    : std::to_string(far) + " far") +
                   "), " + std::to_string(accepted) + " accepted: f " +
-                  std::to_string(after_hops) + "; " + polish_said + kept_said + retimed;
+                  std::to_string(after_hops) +
+                  (capped ? " (stopped by cost_cap after " + std::to_string(capped_at) + " calls)"
+                          : std::string()) +
+                  "; " + polish_said + kept_said + retimed;
     if (share)
       out.message += "; " +
                      std::to_string(rows ? rows->num_constraints() - problem.num_constraints() : 0) +

@@ -64,6 +64,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   {
     LogScope scope(problem, log);
     ctx.used = [&log] { return log.size(); };
+    ctx.calls = [&log] { return log.counts(); };
     log.start(own_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID);
     const double w0 = wall_seconds(), c0 = cpu();
     out = run(problem, ctx);

@@ -114,6 +114,7 @@ struct RunContext {
   int polish_top = 1;
   bool exact_limits = true;
   std::function<long()> used;
+  std::function<CallCounts()> calls;  // the calls so far by kind (their sum is used())
 };
 
 class Optimizer {

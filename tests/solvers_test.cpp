@@ -1034,6 +1034,48 @@ TEST(Hybrid, AnswerOverALimitThatNothingKeepsGivesWayToAnEarlierOneWithin) {
   EXPECT_EQ(r.calls.total(), off.calls.total());
 }
 
+// The hybrid's cost cap (cost_cap, in fitness-equivalents per call of the
+// budget): the oracle is the cost of the run's calls by kind at the nominal
+// weights, computed here (fitness and smooth-value calls 1, a derivative call
+// 2 + 0.1 x genes). A cap far above a run's cost is the run itself, bit for
+// bit; a cap under it stops the SLSQP runs, and the bound follows from the
+// rule by hand: when the cap stops them, the cost so far, the calls they may
+// still make at the derivative's cost, and the polish's share at the mean of
+// the two kinds' costs are at most the cap; the polish and the exact rounds
+// then make at most that share's calls (each at most the derivative's cost),
+// so the whole run costs at most cap + share x (w - 1) / 2, beside the few
+// calls by which Ipopt may pass its budget (the 50 of ReachesTheBestKnownBasins).
+TEST(Hybrid, CostCapStopsTheLocalRunsWithinItsNominalCost) {
+  const TrajectoryProblem p(*builtin_scenario("paper-free"));
+  const RunOptions o = one_thread_run(6000);
+  const double w = 2 + 0.1 * p.dimension();
+  auto nominal = [&](const CallCounts& c) {
+    return static_cast<double>(c.fitness + c.penalized + c.smooth_value) +
+           w * static_cast<double>(c.smooth_derivatives);
+  };
+  auto per_call = [&](double cost) { return std::to_string(cost / o.budget); };
+  const Result open = hybrid_with(p, o, {{"cost_cap", "0"}});
+  const double cost = nominal(open.calls);
+  EXPECT_EQ(open.message.find("cost_cap"), std::string::npos) << open.message;
+
+  const Result above = hybrid_with(p, o, {{"cost_cap", per_call(10 * cost)}});
+  EXPECT_EQ(above.x, open.x);
+  EXPECT_EQ(above.calls, open.calls);
+
+  const double cap = 0.8 * cost, share = 0.1 * o.budget;
+  const Result capped = hybrid_with(p, o, {{"cost_cap", per_call(cap)}});
+  EXPECT_NE(capped.message.find("stopped by cost_cap after"), std::string::npos)
+      << capped.message;
+  EXPECT_LE(nominal(capped.calls), cap + share * (w - 1) / 2 + 50 * w);
+  EXPECT_LT(nominal(capped.calls), cost);
+  EXPECT_LT(capped.calls.total(), open.calls.total());
+  // Its polish and exact rounds still run: the answer is verified.
+  EXPECT_TRUE(p.verify(capped.x.data()).feasible) << capped.message;
+  EXPECT_TRUE(std::isfinite(capped.f));
+  std::printf("cost cap: uncapped %.0f, cap %.0f, capped %.0f (f %.4f against %.4f)\n", cost, cap,
+              nominal(capped.calls), capped.f, open.f);
+}
+
 // A verified point beats an unverified one whatever their fitness; among
 // equals the lower fitness wins.
 TEST(PickBest, VerifiedFirstThenFitness) {

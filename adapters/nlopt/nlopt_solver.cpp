@@ -161,6 +161,7 @@ class NloptSolver final : public Optimizer {
     RunContext ctx;
     ctx.budget = 1;
     ctx.used = [] { return 0L; };
+    ctx.calls = [] { return CallCounts{}; };
     solve(problem, ctx, true);
   }
 
