@@ -70,9 +70,10 @@ class Hybrid final : public Optimizer {
                         "if its budget were the calls so far and that share. Default: at the "
                         "default 19,000 calls, 32,300, under issue 14's 2 x the paper GA's "
                         "16,200; 0: no cap"),
-        ParamSpec::real("derivative_base", 2, 0, 1e6,
+        ParamSpec::real("derivative_base", 2, 1, 1e6,
                         "a derivative call's nominal cost in fitness calls, its part that does "
-                        "not grow with the genes (the value and the scalar chain)"),
+                        "not grow with the genes (the value and the scalar chain; at least the "
+                        "value's 1)"),
         ParamSpec::real("derivative_per_gene", 0.1, 0, 1e6,
                         "a derivative call's nominal cost in fitness calls, its part per gene "
                         "(one tangent lane)"),
