@@ -54,6 +54,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   ctx.exact_limits = o.exact_limits;
 
   EvaluationLog log(ctx.budget);
+  log.limit(ctx.budget);  // a hard limit: the call after the last one allowed throws
   const EvalCounts before = problem.counts();
   // One thread: that thread's CPU time (other runs may share the process);
   // several: the process' (a run with threads owns its process).
@@ -61,15 +62,21 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   auto cpu = [&] { return own_thread ? thread_cpu_seconds() : process_cpu_seconds(); };
   Outcome out;
   double wall = 0, cpu_time = 0;
+  bool stopped = false;  // a call past the budget was refused
   {
     LogScope scope(problem, log);
     ctx.used = [&log] { return log.size(); };
     ctx.calls = [&log] { return log.counts(); };
     log.start(own_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID);
     const double w0 = wall_seconds(), c0 = cpu();
-    out = run(problem, ctx);
-    if (exchanges() && (problem.counts() - before).constraints > 0)
-      exchange_rounds(problem, ctx, out);
+    try {
+      out = run(problem, ctx);
+      if (exchanges() && (problem.counts() - before).constraints > 0)
+        exchange_rounds(problem, ctx, out);
+    } catch (const BudgetExhausted& e) {
+      if (e.log() != &log) throw;  // an enclosing run's budget: that run stops
+      stopped = true;
+    }
     wall = wall_seconds() - w0;
     cpu_time = cpu() - c0;
   }
@@ -77,6 +84,22 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   wall -= log.measurement_seconds();
   cpu_time -= log.measurement_cpu_seconds();
   log.finalize(wall, cpu_time);
+  if (stopped) {
+    // The solver was stopped at its budget: its answer is the best point
+    // it evaluated within it (the log's, by the history's rule), or the
+    // answer it had before the refused call if that one is better.
+    std::vector<double> seen = log.best_point();
+    if (out.x.empty()) {
+      out.x = std::move(seen);
+    } else if (!seen.empty()) {
+      const double f_out = log.score(out.x.data()).fitness, f_seen = log.score(seen.data()).fitness;
+      if (pick_best(problem, {{&out.x, f_out}, {&seen, f_seen}}) == 1) out.x = std::move(seen);
+    }
+    out.status = Status::budget_exhausted;
+    out.message += std::string(out.message.empty() ? "" : "; ") + "stopped at the budget of " +
+                   std::to_string(ctx.budget) +
+                   " calls: the answer is the best point evaluated within it";
+  }
 
   Result r;
   r.solver = name();

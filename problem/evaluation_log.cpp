@@ -1,7 +1,9 @@
 #include "problem/evaluation_log.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstring>
 
 #include "problem/clock.hpp"
 
@@ -26,8 +28,9 @@ void CallCounts::add(CallKind k) {
   }
 }
 
-EvaluationLog::EvaluationLog(long expected_calls) {
-  entries_.reserve(static_cast<size_t>(std::clamp<long>(expected_calls, 0, 10'000'000)) + 16);
+EvaluationLog::EvaluationLog(long expected_calls)
+    : expected_(static_cast<size_t>(std::clamp<long>(expected_calls, 0, 10'000'000)) + 16) {
+  entries_.reserve(expected_);
 }
 
 long EvaluationLog::reserve(long n) {
@@ -47,10 +50,20 @@ void EvaluationLog::start(clockid_t cpu_clock) {
   knots_.assign(1, {0.0, 0.0});
 }
 
-void EvaluationLog::put(long index, CallKind kind, Score score, std::shared_ptr<Point> point,
-                        double now) {
+long EvaluationLog::room() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return limit_ > 0 ? std::max(0L, limit_ - next_) : LONG_MAX;
+}
+
+void EvaluationLog::put(long index, CallKind kind, Score score, const double* x,
+                        std::shared_ptr<Point> point, double now) {
   std::lock_guard<std::mutex> lock(mutex_);
   counts_.add(kind);
+  if (x && dimension_ > 0) {
+    const size_t at = static_cast<size_t>(index) * dimension_;
+    if (xs_.size() < at + dimension_) xs_.resize(std::max(at + dimension_, 2 * xs_.size()));
+    std::memcpy(xs_.data() + at, x, sizeof(double) * dimension_);
+  }
   double t = 0;
   if (timed_) {
     t = now - wall0_ - measurement_wall_;
@@ -109,7 +122,8 @@ void EvaluationLog::finalize(double end_wall, double end_cpu) {
     e.time = timed_ ? std::max(0.0, cpu_at(knots_, e.time)) : 0.0;
     if (e.point) {
       if (!e.point->scored) {
-        e.point->score = uncounted_score(*problem_, e.point->x.data());
+        const double* x = x_at(e.index);
+        e.point->score = x ? uncounted_score(*problem_, x) : Score{};
         e.point->scored = true;
       }
       e.score = e.point->score;
@@ -118,6 +132,7 @@ void EvaluationLog::finalize(double end_wall, double end_cpu) {
   }
   std::sort(entries_.begin(), entries_.end(),
             [](const Entry& a, const Entry& b) { return a.index < b.index; });
+  verify_history();
   finalized_ = true;
   charge_ancestors(wall_seconds() - w0, thread_cpu_seconds() - c0);
 }
@@ -136,24 +151,47 @@ Score EvaluationLog::score(const double* x) {
   return s;
 }
 
-std::vector<HistoryPoint> EvaluationLog::history() const {
-  std::vector<HistoryPoint> out;
+const double* EvaluationLog::x_at(long index) const {
+  if (dimension_ <= 0 || xs_.size() < static_cast<size_t>(index + 1) * dimension_) return nullptr;
+  return xs_.data() + static_cast<size_t>(index) * dimension_;
+}
+
+// In call order: a call whose finite fitness is below the verified best so
+// far is checked on the dense grid; it improves the history only if it
+// passes. The lowest paper fitness seen is the fallback best point.
+void EvaluationLog::verify_history() {
+  history_.clear();
+  best_index_ = -1;
   double best = std::numeric_limits<double>::infinity();
+  double lowest = best;
+  long lowest_index = entries_.empty() ? -1 : entries_.front().index;
   CallCounts running;
-  for (size_t k = 0; k < entries_.size(); ++k) {
-    const Entry& e = entries_[k];
+  for (const Entry& e : entries_) {
     running.add(e.kind);
-    if (e.score.fitness < best) {
-      best = e.score.fitness;
-      out.push_back({e.index + 1, best, e.score.feasible, running, e.time});
+    if (e.score.fitness < lowest) {
+      lowest = e.score.fitness;
+      lowest_index = e.index;
     }
+    if (!(e.score.feasible && e.score.fitness < best)) continue;
+    const double* x = x_at(e.index);
+    if (!x || !problem_->acceptable(x)) continue;
+    best = e.score.fitness;
+    best_index_ = e.index;
+    history_.push_back({e.index + 1, best, true, running, e.time});
   }
-  return out;
+  if (best_index_ < 0) best_index_ = lowest_index;
+}
+
+std::vector<double> EvaluationLog::best_point() const {
+  const double* x = best_index_ >= 0 ? x_at(best_index_) : nullptr;
+  return x ? std::vector<double>(x, x + dimension_) : std::vector<double>{};
 }
 
 LogScope::LogScope(const Problem& problem, EvaluationLog& log)
     : problem_(problem), log_(log), previous_(problem.log_.load()) {
   log.problem_ = &problem;
+  log.dimension_ = problem.dimension();
+  log.xs_.reserve(log.expected_ * static_cast<size_t>(log.dimension_));
   log.parent_ = previous_;
   // A view's first log nests in its owner's (a run on an exchange view
   // within a run on the problem: the hybrid's): the outer run's time then

@@ -13,10 +13,19 @@
 // - Logs nest (a chain's log and each stage's): a call is logged in every
 //   active log, numbered in each from its own start. A point is scored once,
 //   whichever log finalizes first.
+// - A log with a limit (limit(): the run's budget) refuses the call after
+//   the last one it allows: that call throws BudgetExhausted before it is
+//   counted or evaluated (a batch evaluates the points that fit, then
+//   throws). The run that owns the log catches it (Optimizer::minimize).
+// - Success is defined here, once: history() is the best-so-far over the
+//   points that pass the problem's dense verification (Problem::acceptable),
+//   checked after the run, uncounted, for each call that would improve it.
+//   A point feasible at the fitness' samples only never counts.
 #pragma once
 
 #include <cstdint>
 #include <ctime>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -39,14 +48,14 @@ struct CallCounts {
   bool operator==(const CallCounts&) const = default;
 };
 
-// One improvement of the best-so-far paper fitness, at the exact call that
-// made it: `evaluations` is that call's number (1-based) in the log, `calls`
-// the calls by kind up to and including it, `cpu_seconds` the run's CPU time
-// when that call returned (see EvaluationLog::start).
+// One improvement of the verified best-so-far paper fitness, at the exact
+// call that made it: `evaluations` is that call's number (1-based) in the
+// log, `calls` the calls by kind up to and including it, `cpu_seconds` the
+// run's CPU time when that call returned (see EvaluationLog::start).
 struct HistoryPoint {
   long evaluations = 0;
   double best = std::numeric_limits<double>::infinity();
-  bool feasible = false;  // the best point is feasible by the fitness' own sampling
+  bool feasible = false;  // the point passed the problem's dense verification
   CallCounts calls;
   double cpu_seconds = 0;
   // The same improvement: the time is a measurement, not part of its identity.
@@ -59,6 +68,20 @@ struct HistoryPoint {
 struct LoggedCall {
   CallKind kind = CallKind::fitness;
   Score score;  // paper fitness of the call's point (NaN counts as +inf)
+};
+
+class EvaluationLog;
+
+// A counted call refused by a log's limit (EvaluationLog::limit): thrown by
+// the Problem before the call is counted, caught by the run that owns `log`.
+class BudgetExhausted : public std::exception {
+ public:
+  explicit BudgetExhausted(const EvaluationLog* log) : log_(log) {}
+  const char* what() const noexcept override { return "the evaluation budget is used up"; }
+  const EvaluationLog* log() const { return log_; }
+
+ private:
+  const EvaluationLog* log_;
 };
 
 class EvaluationLog {
@@ -78,6 +101,10 @@ class EvaluationLog {
   // Without start(), calls carry no time (cpu_seconds 0).
   void start(clockid_t cpu_clock);
 
+  // At most `calls` counted calls (> 0; 0: no limit): the next one throws
+  // BudgetExhausted. Set before the run.
+  void limit(long calls) { limit_ = calls; }
+
   // Scores every smooth-form point not scored yet (uncounted) and puts the
   // calls in call order. Call once the run is over, outside its timing; the
   // time it takes is added to every enclosing log's measurement_seconds().
@@ -92,7 +119,12 @@ class EvaluationLog {
   long size() const;                              // calls logged so far
   CallCounts counts() const;                      // by kind
   std::vector<LoggedCall> calls() const;          // after finalize(), in call order
-  std::vector<HistoryPoint> history() const;      // after finalize()
+  // After finalize(): the verified best-so-far (see the file's comment).
+  const std::vector<HistoryPoint>& history() const { return history_; }
+  // After finalize(): the best point the log saw, by the same rule as the
+  // history (verified, then the lowest paper fitness, then the first call);
+  // empty when no call was logged.
+  std::vector<double> best_point() const;
   // Wall and CPU seconds spent scoring and finalizing nested logs while this
   // log was active: time the run wrapper leaves out of the solver's time.
   double measurement_seconds() const { return measurement_wall_; }
@@ -101,8 +133,11 @@ class EvaluationLog {
  private:
   friend class LogAccess;  // Problem's side (problem.cpp)
   friend class LogScope;
+  // Calls this log can still take (LONG_MAX without a limit).
+  long room() const;
+  // A smooth call's score, shared by the logs that observe the call (a view's
+  // points have the same paper fitness in every log's genes): scored once.
   struct Point {
-    std::vector<double> x;
     Score score;
     bool scored = false;
   };
@@ -116,15 +151,25 @@ class EvaluationLog {
   // Reserves `n` consecutive call numbers; returns the first (0-based).
   long reserve(long n);
   // `now`: wall_seconds() when the call returned.
-  void put(long index, CallKind kind, Score score, std::shared_ptr<Point> point, double now);
+  // `x`: the call's point (dimension() values of the log's problem).
+  void put(long index, CallKind kind, Score score, const double* x, std::shared_ptr<Point> point,
+           double now);
 
   void charge_ancestors(double wall, double cpu);
+  const double* x_at(long index) const;  // the point of call `index` (0-based), or null
+  void verify_history();
   const Problem* problem_ = nullptr;
   EvaluationLog* parent_ = nullptr;
   mutable std::mutex mutex_;
   long next_ = 0;
   CallCounts counts_;
   std::vector<Entry> entries_;  // in call order after finalize()
+  size_t expected_ = 0;
+  long limit_ = 0;
+  int dimension_ = 0;
+  std::vector<double> xs_;                // each call's point, by call number
+  std::vector<HistoryPoint> history_;     // finalize()
+  long best_index_ = -1;                  // finalize(): the call of best_point()
   bool finalized_ = false;
   double measurement_wall_ = 0, measurement_cpu_ = 0;
   // Clocks (start()): the knots (wall, CPU) of the wall-to-CPU map.

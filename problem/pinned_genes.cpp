@@ -1,5 +1,6 @@
 #include "problem/pinned_genes.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace armplan {
@@ -36,6 +37,11 @@ std::vector<double> PinnedGenes::full(const double* z) const {
   std::vector<double> x = pinned_;
   for (size_t k = 0; k < free_.size(); ++k) x[free_[k]] = z[k];
   return x;
+}
+
+void PinnedGenes::lift(const double* z, double* x) const {
+  std::copy(pinned_.begin(), pinned_.end(), x);
+  for (size_t k = 0; k < free_.size(); ++k) x[free_[k]] = z[k];
 }
 
 bool PinnedGenes::acceptable(const double* z) const { return base_.acceptable(full(z).data()); }

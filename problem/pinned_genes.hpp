@@ -40,6 +40,7 @@ class PinnedGenes final : public Problem {
   void evaluate_scores(const double* const* zs, int count, Score* out) const override;
   void evaluate_smooth(const double* z, double* objective, double* gradient, double* constraints,
                        double* jacobian) const override;
+  void lift(const double* z, double* x) const override;
 
  private:
   const Problem& base_;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <exception>
+#include <mutex>
 #include <stdexcept>
 
 #include "problem/clock.hpp"
@@ -21,7 +22,15 @@ constexpr int kMaxDepth = 8;
 struct Reservation {
   std::array<std::pair<EvaluationLog*, long>, kMaxDepth> logs{};
   int depth = 0;
+  long granted = 0;                         // calls reserved (<= asked: a log's limit)
+  const EvaluationLog* limiting = nullptr;  // the log that granted fewer
 };
+
+// Reserving in several logs at once, against their limits, is one step.
+std::mutex& reservation_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 Score sanitized(Score s) {
   if (std::isnan(s.fitness)) s = {std::numeric_limits<double>::infinity(), false};
@@ -37,6 +46,8 @@ class LogAccess {
   // parents) and, for a view, those observing the problems it is charged to
   // (Problem::charge_to, up the chain), each once (a run on a view nested
   // in a run on its owner: the view's log has the owner's as its parent).
+  // Grants min(n, the room of every log) calls, or throws BudgetExhausted
+  // for the log that has none left (nothing is reserved then).
   static Reservation reserve(const Problem& problem, long n) {
     Reservation r;
     for (const Problem* q = &problem; q; q = q->charge_)
@@ -45,21 +56,55 @@ class LogAccess {
                         [l](const auto& e) { return e.first == l; }))
           break;
         if (r.depth == kMaxDepth) throw std::logic_error("evaluation logs nested too deep");
-        r.logs[r.depth++] = {l, l->reserve(n)};
+        r.logs[r.depth++] = {l, 0};
       }
+    r.granted = n;
+    if (r.depth == 0) return r;
+    std::lock_guard<std::mutex> lock(reservation_mutex());
+    for (int k = 0; k < r.depth; ++k) {
+      const long room = r.logs[k].first->room();
+      if (room < r.granted) {
+        r.granted = room;
+        r.limiting = r.logs[k].first;
+      }
+    }
+    if (r.granted <= 0) throw BudgetExhausted(r.limiting);
+    for (int k = 0; k < r.depth; ++k) r.logs[k].second = r.logs[k].first->reserve(r.granted);
     return r;
   }
-  // The call's time is read once for every log that observes it.
+  // The call's time is read once for every log that observes it. `x`: the
+  // call's point in `called`'s genes; each log gets it in its own problem's.
   static void put(const Reservation& r, long offset, CallKind kind, Score score,
+                  const Problem& called, const double* x,
                   const std::shared_ptr<EvaluationLog::Point>& point) {
     const double now = wall_seconds();
-    for (int k = 0; k < r.depth; ++k)
-      r.logs[k].first->put(r.logs[k].second + offset, kind, score, point, now);
+    for (int k = 0; k < r.depth; ++k) {
+      EvaluationLog* l = r.logs[k].first;
+      if (l->problem_ == &called) {
+        l->put(r.logs[k].second + offset, kind, score, x, point, now);
+        continue;
+      }
+      std::vector<double> lifted = lift(called, x, l->problem_);
+      l->put(r.logs[k].second + offset, kind, score, lifted.empty() ? nullptr : lifted.data(),
+             point, now);
+    }
   }
-  static std::shared_ptr<EvaluationLog::Point> point(const double* x, int n) {
-    auto p = std::make_shared<EvaluationLog::Point>();
-    p->x.assign(x, x + n);
-    return p;
+  // x in the genes of `target`, a problem `called` is charged to (up the
+  // chain of views); empty if it is none.
+  static std::vector<double> lift(const Problem& called, const double* x, const Problem* target) {
+    std::vector<double> y(x, x + called.dimension());
+    for (const Problem* q = &called; q->charge_; q = q->charge_) {
+      std::vector<double> up(q->charge_->dimension());
+      q->lift(y.data(), up.data());
+      y = std::move(up);
+      if (q->charge_ == target) return y;
+    }
+    return {};
+  }
+  static void batch(const Problem& p, const std::vector<std::vector<double>>& xs, int threads,
+                    Problem::BatchKernel kernel, const Reservation& r, std::vector<double>& f);
+  static std::shared_ptr<EvaluationLog::Point> point() {
+    return std::make_shared<EvaluationLog::Point>();
   }
 };
 
@@ -86,21 +131,25 @@ double Problem::evaluate_penalized(const double* x, Score* score) const {
   return score->fitness < 1e300 ? score->fitness : 1e6;
 }
 
+void Problem::lift(const double* x, double* out) const {
+  std::copy(x, x + dimension(), out);
+}
+
 double Problem::fitness(const double* x) const {
-  count(1, 0, 0, 0, 0);
   const Reservation r = LogAccess::reserve(*this, 1);
+  count(1, 0, 0, 0, 0);
   if (r.depth == 0) return evaluate_score(x).fitness;
   const Score s = sanitized(evaluate_score(x));
-  LogAccess::put(r, 0, CallKind::fitness, s, nullptr);
+  LogAccess::put(r, 0, CallKind::fitness, s, *this, x, nullptr);
   return s.fitness;
 }
 
 double Problem::penalized_fitness(const double* x, double* fitness) const {
-  count(1, 0, 0, 0, 0);
   const Reservation r = LogAccess::reserve(*this, 1);
+  count(1, 0, 0, 0, 0);
   Score s;
   const double p = evaluate_penalized(x, &s);
-  if (r.depth > 0) LogAccess::put(r, 0, CallKind::penalized, sanitized(s), nullptr);
+  if (r.depth > 0) LogAccess::put(r, 0, CallKind::penalized, sanitized(s), *this, x, nullptr);
   if (fitness) *fitness = s.fitness;
   return p;
 }
@@ -111,22 +160,35 @@ void Problem::evaluate_scores(const double* const* xs, int count, Score* out) co
 
 std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>>& xs,
                                            int threads, BatchKernel kernel) const {
-  const long count = static_cast<long>(xs.size());
   std::vector<double> f(xs.size());
-  if (count == 0) return f;
-  this->count(count, 0, 0, 0, 0);
-  const Reservation r = LogAccess::reserve(*this, count);
+  if (xs.empty()) return f;
+  // A batch larger than a log's room: the points that fit, then the refusal.
+  const Reservation r = LogAccess::reserve(*this, static_cast<long>(xs.size()));
+  if (r.granted < static_cast<long>(xs.size())) {
+    std::vector<std::vector<double>> head(xs.begin(), xs.begin() + r.granted);
+    LogAccess::batch(*this, head, threads, kernel, r, f);
+    throw BudgetExhausted(r.limiting);
+  }
+  LogAccess::batch(*this, xs, threads, kernel, r, f);
+  return f;
+}
+
+// fitness_batch's points once reserved: their scores into f[0, xs.size()).
+void LogAccess::batch(const Problem& p, const std::vector<std::vector<double>>& xs, int threads,
+                      Problem::BatchKernel kernel, const Reservation& r, std::vector<double>& f) {
+  const long count = static_cast<long>(xs.size());
+  p.count(count, 0, 0, 0, 0);
   const bool log = r.depth > 0;
   auto one = [&](long i) {
-    const Score s = sanitized(evaluate_score(xs[i].data()));
-    if (log) LogAccess::put(r, i, CallKind::fitness, s, nullptr);
+    const Score s = sanitized(p.evaluate_score(xs[i].data()));
+    if (log) LogAccess::put(r, i, CallKind::fitness, s, p, xs[i].data(), nullptr);
     f[i] = s.fitness;
   };
   // Each point's result goes to its own slot: the same for any thread count.
-  const int lanes = kernel == BatchKernel::simd ? std::clamp(simd_lanes(), 1, 64) : 1;
+  const int lanes = kernel == Problem::BatchKernel::simd ? std::clamp(p.simd_lanes(), 1, 64) : 1;
   if (lanes == 1) {
     parallel_for(count, threads, 4, one);
-    return f;
+    return;
   }
   // A SIMD kernel: one task per `lanes` points.
   const long tasks = (count + lanes - 1) / lanes;
@@ -136,24 +198,23 @@ std::vector<double> Problem::fitness_batch(const std::vector<std::vector<double>
     const double* ptrs[64] = {};
     Score scores[64];
     for (int l = 0; l < m; ++l) ptrs[l] = xs[first + l].data();
-    evaluate_scores(ptrs, m, scores);
+    p.evaluate_scores(ptrs, m, scores);
     for (int l = 0; l < m; ++l) {
       const Score sc = sanitized(scores[l]);
-      if (log) LogAccess::put(r, first + l, CallKind::fitness, sc, nullptr);
+      if (log) LogAccess::put(r, first + l, CallKind::fitness, sc, p, ptrs[l], nullptr);
       f[first + l] = sc.fitness;
     }
   });
-  return f;
 }
 
 void Problem::smooth(const double* x, double* objective, double* gradient, double* constraints,
                      double* jacobian) const {
-  count(0, 1, gradient ? 1 : 0, constraints ? 1 : 0, jacobian ? 1 : 0);
   const Reservation r = LogAccess::reserve(*this, 1);
+  count(0, 1, gradient ? 1 : 0, constraints ? 1 : 0, jacobian ? 1 : 0);
   if (r.depth > 0) {
     const CallKind kind =
         gradient || jacobian ? CallKind::smooth_derivatives : CallKind::smooth_value;
-    LogAccess::put(r, 0, kind, Score{}, LogAccess::point(x, dimension()));
+    LogAccess::put(r, 0, kind, Score{}, *this, x, LogAccess::point());
   }
   evaluate_smooth(x, objective, gradient, constraints, jacobian);
 }

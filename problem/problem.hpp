@@ -192,6 +192,10 @@ class Problem {
   // counted and logged as `owner`'s too (and, if `owner` is a view, as its
   // owner's: up the chain). Set before any evaluation.
   void charge_to(const Problem& owner) { charge_ = &owner; }
+  // A view's point x in the genes of the problem it is charged to (out: that
+  // problem's dimension() values), for the logs observing that problem.
+  // Default: the same genes.
+  virtual void lift(const double* x, double* out) const;
   // The problem a view is charged to directly (null: not a view).
   const Problem* charged() const { return charge_; }
   // The end of the chain: the problem that is no view, of which this is one.

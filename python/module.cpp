@@ -21,6 +21,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 #include "adapters/solvers.hpp"
 #include "app/report.hpp"
@@ -41,7 +42,7 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
 // Raised by a solver's Problem when its run has used its budget (the
 // PythonSolver catches it and ends the run with the best point seen).
-struct BudgetExhausted : std::runtime_error {
+struct PyBudgetExhausted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
@@ -83,6 +84,11 @@ struct RunView {
 
 // The Python type of BudgetExhausted (set at module import; never freed).
 py::object* budget_exhausted_type = nullptr;
+// The core's last BudgetExhausted raised into Python on this thread.
+std::exception_ptr& core_refusal() {
+  thread_local std::exception_ptr p;
+  return p;
+}
 
 // armplan.Problem: an owned TrajectoryProblem, or a solver's view of the
 // problem of its run (valid during the run only).
@@ -111,7 +117,7 @@ class PyProblem {
     if (!run_) return;
     const RunContext& c = *run_->context;
     if (c.used() + n > c.budget)
-      throw BudgetExhausted("the run's budget of " + std::to_string(c.budget) +
+      throw PyBudgetExhausted("the run's budget of " + std::to_string(c.budget) +
                             " problem calls is used up");
   }
   void seen(const std::vector<double>& x, double f) const {
@@ -318,12 +324,17 @@ class PythonSolver final : public Optimizer {
     view->context = &ctx;
     Outcome out;
     py::object x;
+    core_refusal() = nullptr;
     try {
       py::object p = py::cast(PyProblem(&problem, view));
       x = function(p, ctx.budget, ctx.seed);
       out.status = ctx.used() >= ctx.budget ? Status::budget_exhausted : Status::converged;
       out.message = "the Python solver returned";
     } catch (py::error_already_set& err) {
+      if (std::exception_ptr refusal = std::exchange(core_refusal(), nullptr)) {
+        view->alive = false;
+        std::rethrow_exception(refusal);  // the run whose budget it is stops
+      }
       if (err.matches(*budget_exhausted_type)) {
         out.status = Status::budget_exhausted;
         out.message = "budget used up; the best point the problem saw";
@@ -493,7 +504,18 @@ PYBIND11_MODULE(_core, m) {
   // The CLI's message, as a ValueError subclass.
   py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
   budget_exhausted_type = new py::object(
-      py::register_exception<BudgetExhausted>(m, "BudgetExhausted", PyExc_RuntimeError));
+      py::register_exception<PyBudgetExhausted>(m, "BudgetExhausted", PyExc_RuntimeError));
+  // The core's refusal of a call past an enclosing run's budget (a chain's,
+  // the hybrid's): raised in Python as the same type, and kept so that the
+  // Python solver's caller rethrows it to the run it belongs to.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const armplan::BudgetExhausted& e) {
+      core_refusal() = p;
+      PyErr_SetString(budget_exhausted_type->ptr(), e.what());
+    }
+  });
 
   py::class_<Scenario>(m, "Scenario")
       .def_static("load", &resolve_scenario, py::arg("name_or_path"),

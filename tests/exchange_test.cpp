@@ -467,7 +467,8 @@ TEST(Retime, TimeScaledIsTheSamePathSlower) {
 // within_limits on a point over a torque limit: the paper-free optimum of
 // a short run on a robot with every torque limit 3% lower. The answer keeps
 // the limits (by a dense scan written here), is the smallest such slowing
-// (1e-7 less does not keep them), and costs exactly (alpha - 1) t_T in
+// (1e-7 less does not keep them), and costs exactly (alpha - 1) t_T (less
+// the excess torque it removes) in
 // fitness; a point within the limits comes back as it is; a robot whose
 // gravity torque alone is over a limit gives nothing.
 TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
@@ -496,7 +497,11 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
   EXPECT_TRUE(q.verify(r.x.data()).feasible);
   const Criteria before = p.criteria(opt.data()), after = q.criteria(r.x.data());
   ASSERT_EQ(after.f_ot, 0.0);
-  EXPECT_NEAR(after.fitness - before.fitness, lower.weights[3] * (r.alpha - 1) * before.t_T, 1e-9);
+  // The answer may keep p's limits only within the verification's tolerance
+  // (a run stopped at its budget answers with the best verified point): its
+  // excess torque on p is not part of the slowing's cost.
+  EXPECT_NEAR(after.fitness - (before.fitness - lower.weights[0] * before.f_ot),
+              lower.weights[3] * (r.alpha - 1) * before.t_T, 1e-9);
   // Within the limits already: the point itself.
   const Problem::Retimed same = q.within_limits(r.x.data(), 1.1);
   EXPECT_EQ(same.x, r.x);

@@ -134,10 +134,9 @@ TEST_P(SolverContract, PaperFreeFiniteCountedReproducible) {
     EXPECT_LE(a.x[i], p1.upper()[i]);
   }
   // The budget bounds the calls of the run (the log's count; LogIsTheRecord
-  // checks it against the problem's counters), up to the one line search or
-  // generation in flight when it is reached.
+  // checks it against the problem's counters): BudgetIsAHardLimit.
   EXPECT_GT(a.calls.total(), 0);
-  EXPECT_LE(a.calls.total(), 1500 + 120) << GetParam();
+  EXPECT_LE(a.calls.total(), 1500) << GetParam();
   // History: best-so-far never rises and ends at f (or above, for points it
   // did not see as fitness).
   for (size_t k = 1; k < a.history.size(); ++k) EXPECT_LE(a.history[k].best, a.history[k - 1].best);
@@ -210,7 +209,132 @@ TEST_P(SolverContract, LogIsTheRecord) {
   EXPECT_GE(r.cpu_time_s, 0.0);
 }
 
+// The one definition of success, on a hand-built log whose lowest points
+// fail the dense verification: f(x) = x, feasible at the fitness' samples
+// everywhere, verified only for x >= 0.3 (acceptable()). Calls
+// 0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.6: the verified best-so-far is 0.9 at 1,
+// 0.5 at 2, 0.4 at 4, 0.35 at 6 (hand-computed), never 0.2 or 0.1, and the
+// best point is 0.35. A log with a limit of 4 grants a batch of 10 four
+// calls (counted, logged) and refuses the rest with BudgetExhausted; a
+// solver that ignores its budget is stopped there and answers the best
+// verified point it evaluated within it.
+class VerifiedAbove : public Problem {
+ public:
+  std::string name() const override { return "verified-above"; }
+  int dimension() const override { return 1; }
+  const std::vector<double>& lower() const override { return lo_; }
+  const std::vector<double>& upper() const override { return hi_; }
+  int num_constraints() const override { return 0; }
+  bool acceptable(const double* x) const override { return x[0] >= 0.3; }
+
+ protected:
+  double evaluate_fitness(const double* x) const override { return x[0]; }
+  void evaluate_smooth(const double* x, double* o, double* g, double*, double*) const override {
+    *o = x[0];
+    if (g) g[0] = 1;
+  }
+
+ private:
+  std::vector<double> lo_{0.0}, hi_{1.0};
+};
+
+const std::vector<double> kCalls{0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.6};
+
+class IgnoresItsBudget : public Optimizer {
+ public:
+  std::string name() const override { return "ignores-its-budget"; }
+  long default_budget(const Problem&) const override { return 100; }
+
+ protected:
+  Outcome run(const Problem& p, const RunContext&) const override {
+    for (int k = 0;; ++k) p.fitness(&kCalls[k % kCalls.size()]);
+  }
+};
+
+TEST(Success, OnlyVerifiedPointsImproveTheHistory) {
+  const VerifiedAbove p;
+  EvaluationLog log;
+  {
+    LogScope scope(p, log);
+    for (double x : kCalls) p.fitness(&x);
+  }
+  log.finalize();
+  const std::vector<std::pair<long, double>> expected{{1, 0.9}, {2, 0.5}, {4, 0.4}, {6, 0.35}};
+  ASSERT_EQ(log.history().size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(log.history()[k].evaluations, expected[k].first);
+    EXPECT_EQ(log.history()[k].best, expected[k].second);
+    EXPECT_TRUE(log.history()[k].feasible);
+  }
+  EXPECT_EQ(log.best_point(), std::vector<double>{0.35});
+
+  // The limit: a batch that does not fit is cut at it, then refused.
+  const VerifiedAbove q;
+  EvaluationLog limited;
+  limited.limit(4);
+  {
+    LogScope scope(q, limited);
+    std::vector<std::vector<double>> batch;
+    for (int k = 0; k < 10; ++k) batch.push_back({kCalls[k % kCalls.size()]});
+    EXPECT_THROW(q.fitness_batch(batch, 1), BudgetExhausted);
+    EXPECT_THROW(q.fitness(&kCalls[0]), BudgetExhausted);
+  }
+  limited.finalize();
+  EXPECT_EQ(q.counts().fitness, 4);
+  EXPECT_EQ(limited.size(), 4);
+  EXPECT_EQ(limited.best_point(), std::vector<double>{0.4});
+
+  // A solver stopped at its budget of 12: 12 calls, the answer 0.35.
+  const VerifiedAbove r;
+  RunOptions o;
+  o.budget = 12;
+  const Result res = IgnoresItsBudget().minimize(r, o);
+  EXPECT_EQ(r.counts().fitness, 12);
+  EXPECT_EQ(res.calls.total(), 12);
+  EXPECT_EQ(res.x, std::vector<double>{0.35});
+  EXPECT_EQ(res.status, Status::budget_exhausted);
+  ASSERT_FALSE(res.history.empty());
+  EXPECT_EQ(res.history.back().best, 0.35);
+  EXPECT_EQ(res.history.back().evaluations, 6);
+}
+
+// The budget is a hard limit: the call after the last one it allows is
+// refused (the solver stopped, its answer the best point it evaluated within
+// the budget). At budgets that cut solvers mid line search, mid generation
+// and mid exchange round, on the obstacle case (constraints, exchange
+// rounds): the problem's own counters, an oracle apart from the log, never
+// pass the budget, and the answer is a point within the bounds whose f is
+// its paper fitness. A budget a solver refuses as too small (an InputError
+// naming it) is skipped; each solver runs at two budgets at least.
+void expect_budget_kept(const std::string& spec) {
+  int ran = 0;
+  for (long budget : {37L, 333L, 1234L}) {
+    const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+    Result r;
+    try {
+      r = solve(spec, p, budget, 5);
+    } catch (const InputError&) {
+      continue;
+    }
+    ++ran;
+    const EvalCounts c = p.counts();
+    EXPECT_LE(c.fitness + c.objective, budget) << spec << " at " << budget << ": " << r.message;
+    EXPECT_EQ(r.calls.total(), c.fitness + c.objective) << spec;
+    ASSERT_EQ(static_cast<int>(r.x.size()), p.dimension()) << spec;
+    EXPECT_EQ(r.f, p.criteria(r.x.data()).fitness) << spec;
+  }
+  EXPECT_GE(ran, 2) << spec;
+}
+
+TEST_P(SolverContract, BudgetIsAHardLimit) { expect_budget_kept(GetParam()); }
+
 INSTANTIATE_TEST_SUITE_P(AllSolvers, SolverContract, testing::ValuesIn(solver_names()), test_name);
+
+TEST(Chain, BudgetIsAHardLimit) {
+  for (const char* spec : {"ga>ipopt", "ga>nlopt:LD_SLSQP", "ga>ceres:lbfgs", "pagmo:sade>ipopt",
+                           "random>nlopt:LN_COBYLA", "ga>ipopt>nlopt:LD_SLSQP"})
+    expect_budget_kept(spec);
+}
 
 TEST(Registry, EveryIssueSolverIsListed) {
   const auto names = solver_names();
@@ -776,7 +900,7 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
 // Stage 0, the collapsed first segment (collapse_share, 0.08): pagmo's DE on
 // the subspace TrajectoryProblem::collapsed_start gives (the first via
 // posture at the start's, t_1 at its 0.1 s bound), its best a member of the
-// GA's first population. On obstacles/k1/1, seed 8, the hybrid without it
+// GA's first population. On obstacles/k1/1, seed 3, the hybrid without it
 // ends 2.5% above the suite's reference (the premise, checked; the best
 // verified run of all suite benches, an independent record: its best
 // known point has t_1 = 0.1 s and the via posture at the start's), with it
@@ -787,7 +911,7 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
   const double reference = suite_reference("obstacles/k1/1");
   const TrajectoryProblem p(suite_instance("obstacles/k1/1"));
   RunOptions o = one_thread_run(19000);
-  o.seed = 8;
+  o.seed = 3;
   const Result without = hybrid_with(p, o, {});
   ASSERT_GT(without.f, reference * 1.02) << "the premise: the other stages miss it; "
                                          << without.message;
