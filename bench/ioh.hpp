@@ -2,14 +2,18 @@
 // meta-data .info files and raw .dat files), so that armplan runs can be
 // loaded into IOHanalyzer. One "function" per instance family (a suite id
 // "obstacles/k2/3" belongs to family "obstacles"; any other scenario is a
-// family of its own), its instances numbered 1, 2, ... in the bench's order
-// within each dimension (the number of genes), one folder per solver (its
-// algId). Values are the best-so-far paper fitness at the exact call of each
-// improvement (minimised); each run's block ends with its last evaluation,
-// as the format requires for runs that miss the final target.
+// family of its own), numbered 1, 2, ... in the bench's order (funcId, with
+// the family as funcName), its instances numbered 1, 2, ... in the bench's
+// order within each dimension (the number of genes), one folder per solver
+// (its algId), `maximization = F`. Values are the verified best-so-far paper
+// fitness at the exact call of each improvement, the one definition every
+// table reads (problem/evaluation_log.hpp); each run's block ends with its
+// last evaluation, as the format requires for runs that miss the final
+// target; a run whose answer fails the dense verification is its last
+// evaluation at Inf.
 //
-//   OUT/<solver tag>/IOHprofiler_f<family>.info
-//   OUT/<solver tag>/data_f<family>/IOHprofiler_f<family>_DIM<d>.dat
+//   OUT/<solver tag>/IOHprofiler_f<id>_<family>.info
+//   OUT/<solver tag>/data_f<id>_<family>/IOHprofiler_f<id>_DIM<d>.dat
 #pragma once
 
 #include <string>

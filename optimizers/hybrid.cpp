@@ -223,6 +223,7 @@ class Hybrid final : public Optimizer {
                        bool exact_limits = false) {
       RunOptions o;
       o.exact_limits = exact_limits;
+      o.history = false;  // the hybrid's own log keeps the history
       if (x0) o.x0 = *x0;
       o.budget = std::max(1L, calls);
       o.seed = seed;

@@ -112,7 +112,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   r.view = std::move(out.view);
   r.evaluations = problem.counts() - before;
   r.calls = log.counts();
-  r.history = log.history();
+  if (o.history) r.history = log.history();
   r.wall_time_s = std::max(0.0, wall);
   r.cpu_time_s = std::max(0.0, cpu_time);
   r.params = params().listing();

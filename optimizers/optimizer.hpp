@@ -63,6 +63,10 @@ struct RunOptions {
   // screening run whose answer another solver polishes (the hybrid's SLSQP
   // runs), where they would spend calls on a precision the polish redoes.
   bool exact_limits = true;
+  // Whether the result carries the run's history (the verified best-so-far,
+  // whose improvements are each checked on the dense grid): off for a run
+  // whose caller keeps only its answer (a chain's or the hybrid's stages).
+  bool history = true;
 };
 
 struct Result {
@@ -77,6 +81,7 @@ struct Result {
   double wall_time_s = 0;  // the run's time, without the log's scoring
   double cpu_time_s = 0;   // CPU time of the run (its threads), likewise
   std::vector<HistoryPoint> history;  // from the log: each improvement at its call
+                                      // (empty when RunOptions::history is off)
   std::vector<std::pair<std::string, std::string>> params;  // the values used
   // Distinct good points, best first (the GA's archive), for multi-start
   // refinement.

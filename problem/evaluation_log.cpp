@@ -132,12 +132,11 @@ void EvaluationLog::finalize(double end_wall, double end_cpu) {
   }
   std::sort(entries_.begin(), entries_.end(),
             [](const Entry& a, const Entry& b) { return a.index < b.index; });
-  verify_history();
   finalized_ = true;
   charge_ancestors(wall_seconds() - w0, thread_cpu_seconds() - c0);
 }
 
-void EvaluationLog::charge_ancestors(double wall, double cpu) {
+void EvaluationLog::charge_ancestors(double wall, double cpu) const {
   for (EvaluationLog* p = parent_; p; p = p->parent_) {
     p->measurement_wall_ += wall;
     p->measurement_cpu_ += cpu;
@@ -156,34 +155,55 @@ const double* EvaluationLog::x_at(long index) const {
   return xs_.data() + static_cast<size_t>(index) * dimension_;
 }
 
-// In call order: a call whose finite fitness is below the verified best so
-// far is checked on the dense grid; it improves the history only if it
-// passes. The lowest paper fitness seen is the fallback best point.
-void EvaluationLog::verify_history() {
+// In call order, the improvements of the best-so-far paper fitness (a few
+// dozen a run) are checked on the dense grid; only those that pass make the
+// history (a lower point that fails hides the passing ones above it until a
+// passing one goes below it: never an unverified point counted).
+const std::vector<HistoryPoint>& EvaluationLog::history() const {
+  if (verified_) return history_;
+  verified_ = true;
+  const double w0 = wall_seconds(), c0 = thread_cpu_seconds();
   history_.clear();
-  best_index_ = -1;
-  double best = std::numeric_limits<double>::infinity();
-  double lowest = best;
-  long lowest_index = entries_.empty() ? -1 : entries_.front().index;
+  double raw = std::numeric_limits<double>::infinity(), best = raw;
   CallCounts running;
   for (const Entry& e : entries_) {
     running.add(e.kind);
+    if (!(e.score.fitness < raw)) continue;
+    raw = e.score.fitness;
+    if (!(e.score.feasible && raw < best)) continue;
+    if (!passes(e)) continue;
+    best = raw;
+    history_.push_back({e.index + 1, best, true, running, e.time});
+  }
+  charge_ancestors(wall_seconds() - w0, thread_cpu_seconds() - c0);
+  return history_;
+}
+
+bool EvaluationLog::passes(const Entry& e) const {
+  const double* x = x_at(e.index);
+  return x && problem_->acceptable(x);
+}
+
+// The best verified point: every call below the best verified so far is
+// checked in turn (only when a run is stopped at its budget); else the
+// lowest paper fitness; else the first call.
+std::vector<double> EvaluationLog::best_point() const {
+  if (entries_.empty() || dimension_ <= 0) return {};
+  const double w0 = wall_seconds(), c0 = thread_cpu_seconds();
+  double best = std::numeric_limits<double>::infinity(), lowest = best;
+  long best_index = -1, lowest_index = entries_.front().index;
+  for (const Entry& e : entries_) {
     if (e.score.fitness < lowest) {
       lowest = e.score.fitness;
       lowest_index = e.index;
     }
     if (!(e.score.feasible && e.score.fitness < best)) continue;
-    const double* x = x_at(e.index);
-    if (!x || !problem_->acceptable(x)) continue;
+    if (!passes(e)) continue;
     best = e.score.fitness;
-    best_index_ = e.index;
-    history_.push_back({e.index + 1, best, true, running, e.time});
+    best_index = e.index;
   }
-  if (best_index_ < 0) best_index_ = lowest_index;
-}
-
-std::vector<double> EvaluationLog::best_point() const {
-  const double* x = best_index_ >= 0 ? x_at(best_index_) : nullptr;
+  const double* x = x_at(best_index >= 0 ? best_index : lowest_index);
+  charge_ancestors(wall_seconds() - w0, thread_cpu_seconds() - c0);
   return x ? std::vector<double>(x, x + dimension_) : std::vector<double>{};
 }
 

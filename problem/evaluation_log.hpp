@@ -17,10 +17,11 @@
 //   the last one it allows: that call throws BudgetExhausted before it is
 //   counted or evaluated (a batch evaluates the points that fit, then
 //   throws). The run that owns the log catches it (Optimizer::minimize).
-// - Success is defined here, once: history() is the best-so-far over the
-//   points that pass the problem's dense verification (Problem::acceptable),
-//   checked after the run, uncounted, for each call that would improve it.
-//   A point feasible at the fitness' samples only never counts.
+// - Success is defined here, once: history() is the best-so-far of the
+//   calls' paper fitness, each improvement checked after the run (uncounted)
+//   on the problem's dense verification (Problem::acceptable); only those
+//   that pass count. A point feasible at the fitness' samples only never
+//   counts.
 #pragma once
 
 #include <cstdint>
@@ -119,11 +120,14 @@ class EvaluationLog {
   long size() const;                              // calls logged so far
   CallCounts counts() const;                      // by kind
   std::vector<LoggedCall> calls() const;          // after finalize(), in call order
-  // After finalize(): the verified best-so-far (see the file's comment).
-  const std::vector<HistoryPoint>& history() const { return history_; }
-  // After finalize(): the best point the log saw, by the same rule as the
-  // history (verified, then the lowest paper fitness, then the first call);
-  // empty when no call was logged.
+  // After finalize(): the verified best-so-far (see the file's comment),
+  // checked on the first call (a run whose caller keeps only its answer
+  // never pays for the checks).
+  const std::vector<HistoryPoint>& history() const;
+  // After finalize(): the best point the log saw (verified, then the lowest
+  // paper fitness, then the first call); empty when no call was logged. It
+  // checks every call below the best verified so far: for a run stopped at
+  // its budget, not for every run.
   std::vector<double> best_point() const;
   // Wall and CPU seconds spent scoring and finalizing nested logs while this
   // log was active: time the run wrapper leaves out of the solver's time.
@@ -155,9 +159,9 @@ class EvaluationLog {
   void put(long index, CallKind kind, Score score, const double* x, std::shared_ptr<Point> point,
            double now);
 
-  void charge_ancestors(double wall, double cpu);
+  void charge_ancestors(double wall, double cpu) const;
   const double* x_at(long index) const;  // the point of call `index` (0-based), or null
-  void verify_history();
+  bool passes(const Entry& e) const;  // the call's point passes the dense check
   const Problem* problem_ = nullptr;
   EvaluationLog* parent_ = nullptr;
   mutable std::mutex mutex_;
@@ -168,8 +172,8 @@ class EvaluationLog {
   long limit_ = 0;
   int dimension_ = 0;
   std::vector<double> xs_;                // each call's point, by call number
-  std::vector<HistoryPoint> history_;     // finalize()
-  long best_index_ = -1;                  // finalize(): the call of best_point()
+  mutable std::vector<HistoryPoint> history_;  // history(), on its first call
+  mutable bool verified_ = false;
   bool finalized_ = false;
   double measurement_wall_ = 0, measurement_cpu_ = 0;
   // Clocks (start()): the knots (wall, CPU) of the wall-to-CPU map.

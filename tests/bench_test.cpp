@@ -419,10 +419,13 @@ TEST(References, CheckedOnLoadImprovedByVerifiedRuns) {
 }
 
 // The IOHprofiler export, read back by a reader written from the format's
-// description (three-line meta-data per dimension; raw-data blocks that
-// start with a "function evaluation" separation line): every run is there,
-// with its instance number, evaluations and best-so-far values as in
-// runs.jsonl, each block ending with the run's last evaluation.
+// description (three-line meta-data per dimension, its header key = value
+// pairs; raw-data blocks that start with a "function evaluation" separation
+// line): minimization (`maximization = F`: without it IOHanalyzer assumes
+// maximization), integer function ids with the family as funcName, every
+// run with its instance number, evaluations and verified best-so-far values
+// as in runs.jsonl, each block ending with the run's last evaluation, and a
+// run whose answer fails verification at Inf.
 TEST(IohExport, ReadBackAgreesWithTheRuns) {
   const fs::path dir = fresh("ioh");
   Config c;
@@ -446,7 +449,7 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
   EXPECT_FALSE(files.empty());
 
   struct Entry {
-    std::string func, alg, dat;
+    std::string func, name, alg, dat, maximization;
     int dim = 0;
     std::vector<std::tuple<int, long, double>> runs;  // instance, #FE, best
   };
@@ -468,6 +471,8 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
         k = trim(k);
         v = trim(v);
         if (k == "funcId") e.func = v;
+        if (k == "funcName") e.name = v;
+        if (k == "maximization") e.maximization = v;
         if (k == "DIM") e.dim = std::stoi(v);
         if (k == "algId") e.alg = v;
       }
@@ -508,12 +513,15 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
       {"obstacles/k1/1", {"obstacles", 1}}, {"arms/n2/1", {"arms", 1}}, {"obstacles/k2/3", {"obstacles", 2}}};
   int checked = 0;
   for (const std::string& solver : c.solvers) {
-    for (const char* family : {"obstacles", "arms"}) {
+    for (const auto& [family, id] : {std::pair<std::string, std::string>{"obstacles", "1"},
+                                     {"arms", "2"}}) {
       const auto entries =
-          parse_info(dir / "ioh" / solver / (std::string("IOHprofiler_f") + family + ".info"));
+          parse_info(dir / "ioh" / solver / ("IOHprofiler_f" + id + "_" + family + ".info"));
       ASSERT_EQ(entries.size(), 1u);  // one dimension each (9 and 6)
       const Entry& e = entries[0];
-      EXPECT_EQ(e.func, family);
+      EXPECT_EQ(e.func, id);  // unquoted: a number
+      EXPECT_EQ(e.name, family);
+      EXPECT_EQ(e.maximization, "F");
       EXPECT_EQ(e.alg, solver);
       EXPECT_EQ(e.dim, std::string(family) == "arms" ? 6 : 9);
       const auto blocks = parse_dat(dir / "ioh" / solver / e.dat);
@@ -528,11 +536,14 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
         // A run that never saw a finite fitness (random sampling among the
         // obstacles may) has no improvement: its block is its last
         // evaluation at Inf.
-        const double final_best = r.history.empty() ? INFINITY : r.history.back().best;
+        // A run whose answer fails verification reaches nothing either.
+        const double final_best =
+            r.history.empty() || !r.feasible ? INFINITY : r.history.back().best;
         EXPECT_EQ(std::get<2>(e.runs[k]), final_best);
         // The block: the history's improvements, then the last evaluation.
         std::vector<std::pair<long, double>> expected;
-        for (const HistoryPoint& h : r.history) expected.emplace_back(h.evaluations, h.best);
+        if (r.feasible)
+          for (const HistoryPoint& h : r.history) expected.emplace_back(h.evaluations, h.best);
         if (expected.empty() || expected.back().first < r.evaluations)
           expected.emplace_back(r.evaluations, final_best);
         EXPECT_EQ(blocks[k], expected) << r.scenario << " " << r.solver << " " << r.seed;

@@ -211,13 +211,15 @@ TEST_P(SolverContract, LogIsTheRecord) {
 
 // The one definition of success, on a hand-built log whose lowest points
 // fail the dense verification: f(x) = x, feasible at the fitness' samples
-// everywhere, verified only for x >= 0.3 (acceptable()). Calls
-// 0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.6: the verified best-so-far is 0.9 at 1,
-// 0.5 at 2, 0.4 at 4, 0.35 at 6 (hand-computed), never 0.2 or 0.1, and the
-// best point is 0.35. A log with a limit of 4 grants a batch of 10 four
-// calls (counted, logged) and refuses the rest with BudgetExhausted; a
-// solver that ignores its budget is stopped there and answers the best
-// verified point it evaluated within it.
+// everywhere, verified only for x >= 0.3 or x <= 0.05 (acceptable()). Calls
+// 0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.02, 0.6: the best-so-far improves at
+// 0.9, 0.5, 0.2, 0.1, 0.02, of which 0.2 and 0.1 fail; the history is 0.9 at
+// 1, 0.5 at 2, 0.02 at 7 (hand-computed), never 0.2 or 0.1. A log with a
+// limit of 4 grants a batch of 10 four calls (counted, logged) and refuses
+// the rest with BudgetExhausted; its best point is 0.4 (the best verified
+// call, though no improvement of the best-so-far); a solver that ignores
+// its budget is stopped there and answers the best verified point it
+// evaluated within it.
 class VerifiedAbove : public Problem {
  public:
   std::string name() const override { return "verified-above"; }
@@ -225,7 +227,7 @@ class VerifiedAbove : public Problem {
   const std::vector<double>& lower() const override { return lo_; }
   const std::vector<double>& upper() const override { return hi_; }
   int num_constraints() const override { return 0; }
-  bool acceptable(const double* x) const override { return x[0] >= 0.3; }
+  bool acceptable(const double* x) const override { return x[0] >= 0.3 || x[0] <= 0.05; }
 
  protected:
   double evaluate_fitness(const double* x) const override { return x[0]; }
@@ -238,7 +240,7 @@ class VerifiedAbove : public Problem {
   std::vector<double> lo_{0.0}, hi_{1.0};
 };
 
-const std::vector<double> kCalls{0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.6};
+const std::vector<double> kCalls{0.9, 0.5, 0.2, 0.4, 0.1, 0.35, 0.02, 0.6};
 
 class IgnoresItsBudget : public Optimizer {
  public:
@@ -259,14 +261,14 @@ TEST(Success, OnlyVerifiedPointsImproveTheHistory) {
     for (double x : kCalls) p.fitness(&x);
   }
   log.finalize();
-  const std::vector<std::pair<long, double>> expected{{1, 0.9}, {2, 0.5}, {4, 0.4}, {6, 0.35}};
+  const std::vector<std::pair<long, double>> expected{{1, 0.9}, {2, 0.5}, {7, 0.02}};
   ASSERT_EQ(log.history().size(), expected.size());
   for (size_t k = 0; k < expected.size(); ++k) {
     EXPECT_EQ(log.history()[k].evaluations, expected[k].first);
     EXPECT_EQ(log.history()[k].best, expected[k].second);
     EXPECT_TRUE(log.history()[k].feasible);
   }
-  EXPECT_EQ(log.best_point(), std::vector<double>{0.35});
+  EXPECT_EQ(log.best_point(), std::vector<double>{0.02});
 
   // The limit: a batch that does not fit is cut at it, then refused.
   const VerifiedAbove q;
@@ -284,18 +286,18 @@ TEST(Success, OnlyVerifiedPointsImproveTheHistory) {
   EXPECT_EQ(limited.size(), 4);
   EXPECT_EQ(limited.best_point(), std::vector<double>{0.4});
 
-  // A solver stopped at its budget of 12: 12 calls, the answer 0.35.
+  // A solver stopped at its budget of 12: 12 calls, the answer 0.02.
   const VerifiedAbove r;
   RunOptions o;
   o.budget = 12;
   const Result res = IgnoresItsBudget().minimize(r, o);
   EXPECT_EQ(r.counts().fitness, 12);
   EXPECT_EQ(res.calls.total(), 12);
-  EXPECT_EQ(res.x, std::vector<double>{0.35});
+  EXPECT_EQ(res.x, std::vector<double>{0.02});
   EXPECT_EQ(res.status, Status::budget_exhausted);
   ASSERT_FALSE(res.history.empty());
-  EXPECT_EQ(res.history.back().best, 0.35);
-  EXPECT_EQ(res.history.back().evaluations, 6);
+  EXPECT_EQ(res.history.back().best, 0.02);
+  EXPECT_EQ(res.history.back().evaluations, 7);
 }
 
 // The budget is a hard limit: the call after the last one it allows is
