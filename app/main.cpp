@@ -105,8 +105,11 @@ int cmd_solve(const SolveArgs& a) {
   const Report rep = evaluate_report(problem, r.x);
   std::cout << "scenario  " << scenario.name << ", solver " << a.solver << ", seed " << a.seed
             << "\n"
-            << summary_text(problem, rep, r.x) << "status    " << to_string(r.status) << ": "
-            << r.message << "\n"
+            << summary_text(problem, rep, r.x) << "status    " << to_string(r.status) << ", "
+            << (!std::isfinite(rep.criteria.fitness) ? "infeasible"
+                : rep.verification.feasible          ? "verified"
+                                                     : "unverified")
+            << ": " << r.message << "\n"
             << "calls     " << r.calls.total() << ": fitness " << r.calls.fitness + r.calls.penalized
             << ", smooth value " << r.calls.smooth_value << ", smooth with derivatives "
             << r.calls.smooth_derivatives << "; wall time " << std::fixed << std::setprecision(3)

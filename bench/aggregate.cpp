@@ -529,6 +529,7 @@ Headline headline(const std::vector<ScenarioSummary>& summaries, std::uint64_t s
   std::iota(all.begin(), all.end(), 0);
   h.rank_gap = mean_of(gap, all);
   h.rank_gap_ci = bootstrap(n, [&](const std::vector<int>& idx) { return mean_of(gap, idx); }, 1000, seed);
+  h.tie = !(h.rank_gap_ci.lower > 0);
   h.fitness_ratio = median_of(ratio, all);
   h.fitness_ratio_ci =
       bootstrap(n, [&](const std::vector<int>& idx) { return median_of(ratio, idx); }, 1000, seed + 1);

@@ -52,10 +52,15 @@ struct RunRecord {
   CallCounts calls;       // the evaluation log's calls by kind
   long evaluations = 0;   // calls of any kind
   double wall_time_s = 0, cpu_time_s = 0;
-  std::string status;
-  std::vector<HistoryPoint> history;  // best-so-far at each improvement's call
+  std::string status;                 // how the solver stopped (Status)
+  std::vector<HistoryPoint> history;  // verified best-so-far at each improvement's call
   std::vector<double> x;
 };
+// The verdict on a record's answer, apart from how its solver stopped:
+// "verified" (passes the dense verification), "unverified" (a finite
+// fitness that fails it), "infeasible" (no finite fitness), "lost" (no
+// answer: is_lost).
+const char* verdict(const RunRecord& r);
 nlohmann::ordered_json to_json(const RunRecord& r);
 RunRecord run_from_json(const nlohmann::json& j);  // throws on a malformed record
 // Whether a record is of a run lost with its worker process or its MPI rank:
@@ -280,7 +285,10 @@ std::vector<Rank> ranking(const std::vector<ScenarioSummary>& summaries, std::ui
 // (runner-up / winner; infeasible = +inf: both inf count 1); and on how many
 // scenarios the winner is the best solver, or not significantly worse.
 struct Headline {
+  // By mean rank; `tie` when the rank gap's 95% interval does not lie above
+  // 0: no winner is named then.
   std::string winner, runner_up;
+  bool tie = false;
   double rank_gap = NAN, fitness_ratio = NAN;
   Interval95 rank_gap_ci{NAN, NAN}, fitness_ratio_ci{NAN, NAN};
   int scenarios = 0, best = 0, not_worse = 0;

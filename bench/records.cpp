@@ -128,6 +128,7 @@ nlohmann::ordered_json to_json(const RunRecord& r) {
           {"wall_time_s", r.wall_time_s},
           {"cpu_time_s", r.cpu_time_s},
           {"status", r.status},
+          {"verdict", verdict(r)},
           {"history", h},
           {"x", r.x}};
 }
@@ -212,6 +213,12 @@ std::vector<RunRecord> parse_runs(const std::string& text, const std::string& pa
     }
   }
   return runs;
+}
+
+const char* verdict(const RunRecord& r) {
+  if (is_lost(r)) return "lost";
+  if (r.feasible) return "verified";
+  return std::isfinite(r.fitness) ? "unverified" : "infeasible";
 }
 
 bool is_lost(const RunRecord& r) {

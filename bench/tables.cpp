@@ -137,6 +137,18 @@ Table family_table(const std::vector<ScenarioSummary>& summaries) {
 std::string headline_text(const Headline& h) {
   if (h.winner.empty()) return "Fewer than two solvers ran: no ranking.";
   std::ostringstream os;
+  if (h.tie) {
+    os << "**" << h.winner << "** and **" << h.runner_up << "** tie over the " << h.scenarios
+       << " scenarios: " << h.runner_up << "'s mean rank differs from " << h.winner << "'s by "
+       << fmt(h.rank_gap, 2) << " places [95% CI " << fmt(h.rank_gap_ci.lower, 2) << ", "
+       << fmt(h.rank_gap_ci.upper, 2) << "], an interval that does not lie above 0; "
+       << h.runner_up << "'s median final fitness is " << fmt(h.fitness_ratio, 4) << " times "
+       << h.winner << "'s on the median scenario [95% CI " << fmt(h.fitness_ratio_ci.lower, 4)
+       << ", " << fmt(h.fitness_ratio_ci.upper, 4) << "]. " << h.winner << " is the best solver on "
+       << h.best << " of " << h.scenarios << " scenarios and not significantly worse than the best on "
+       << h.not_worse << ".";
+    return os.str();
+  }
   os << "**" << h.winner << "** has the best mean rank over the " << h.scenarios
      << " scenarios; the runner-up, " << h.runner_up << ", ranks " << fmt(h.rank_gap, 2)
      << " places lower on average [95% CI " << fmt(h.rank_gap_ci.lower, 2) << ", "

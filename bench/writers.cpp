@@ -150,7 +150,7 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
   std::ostringstream rc;
   rc << "scenario,solver,seed,budget,fitness,f_ot,f_q,f_c,t_T,collision,feasible,"
         "peak_torque_ratio,min_clearance,eval_fitness,eval_objective,eval_gradient,"
-        "eval_constraints,eval_jacobian,evaluations,wall_time_s,cpu_time_s,status\n";
+        "eval_constraints,eval_jacobian,evaluations,wall_time_s,cpu_time_s,status,verdict\n";
   for (const RunRecord& r : runs)
     rc << r.scenario << ",\"" << r.solver << "\"," << r.seed << "," << r.budget << ","
        << fmt(r.fitness, 8) << "," << fmt(r.f_ot, 8) << "," << fmt(r.f_q, 8) << ","
@@ -158,7 +158,7 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
        << fmt(r.peak_torque_ratio, 8) << "," << fmt(r.min_clearance, 8) << "," << r.counts.fitness
        << "," << r.counts.objective << "," << r.counts.gradient << "," << r.counts.constraints
        << "," << r.counts.jacobian << "," << r.evaluations << "," << fmt(r.wall_time_s, 4) << ","
-       << fmt(r.cpu_time_s, 4) << "," << r.status << "\n";
+       << fmt(r.cpu_time_s, 4) << "," << r.status << "," << verdict(r) << "\n";
   return rc.str();
 }
 
@@ -212,7 +212,8 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
     jr.push_back({{"solver", r.solver}, {"mean_rank", number_or_null(r.mean_rank)},
                   {"ci", {number_or_null(r.ci.lower), number_or_null(r.ci.upper)}},
                   {"scenarios", r.scenarios}});
-  js["headline"] = {{"winner", head.winner}, {"runner_up", head.runner_up},
+  js["headline"] = {{"winner", head.tie ? "" : head.winner},
+                    {"first", head.winner}, {"runner_up", head.runner_up}, {"tie", head.tie},
                     {"rank_gap", number_or_null(head.rank_gap)},
                     {"rank_gap_ci", {number_or_null(head.rank_gap_ci.lower), number_or_null(head.rank_gap_ci.upper)}},
                     {"fitness_ratio", number_or_null(head.fitness_ratio)},

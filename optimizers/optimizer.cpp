@@ -124,9 +124,12 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
       throw std::logic_error("solver '" + name() + "' returned gene " + std::to_string(i + 1) +
                              " outside its bounds");
   r.f = log.score(r.x.data()).fitness;
-  // A failed run stays failed (its message says why); another one that
-  // ends on an infeasible point is `infeasible`.
+  // A run that ends on an infeasible point is `infeasible` unless its method
+  // failed; a method that failed with a verified answer in hand stopped
+  // short of its own test, its answer good: `stalled` (the message says why).
   if (!std::isfinite(r.f) && r.status != Status::failed) r.status = Status::infeasible;
+  if (r.status == Status::failed && std::isfinite(r.f) && problem.acceptable(r.x.data()))
+    r.status = Status::stalled;
   return r;
 }
 

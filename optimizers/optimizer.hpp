@@ -39,8 +39,9 @@ enum class Status {
   budget_exhausted,  // the evaluation budget was used up
   stalled,           // no further progress possible (round-off, step too small)
   infeasible,        // finished, but the best point is infeasible (f = +inf)
-  failed,            // the method failed; x is the best point seen, if any (a
-                     // failed run stays `failed` whether or not x is feasible)
+  failed,            // the method failed and x, the best point seen, if any,
+                     // fails verification (a failed method whose x passes it
+                     // is `stalled`)
 };
 const char* to_string(Status s);
 

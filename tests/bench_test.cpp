@@ -169,6 +169,10 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   EXPECT_NE(md.find("**A** has the best mean rank over the 1 scenarios; the runner-up, B, ranks "
                     "1.00 places lower"), std::string::npos) << md;
   EXPECT_NE(md.find("1.1940 times A's"), std::string::npos) << md;
+  // One scenario, A ahead on it: the gap's interval is [1, 1], a win.
+  const auto summary_js = nlohmann::json::parse(slurp(dir / "summary.json"));
+  EXPECT_EQ(summary_js["headline"]["tie"], false);
+  EXPECT_EQ(summary_js["headline"]["winner"], "A");
   const std::string csv = slurp(dir / "summary.csv");
   EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
             std::string::npos)
@@ -628,6 +632,8 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_DOUBLE_EQ(h.rank_gap, 0.25);
   EXPECT_DOUBLE_EQ(h.rank_gap_ci.lower, -1.0);
   EXPECT_DOUBLE_EQ(h.rank_gap_ci.upper, 1.5);
+  // The interval contains 0: a tie, no winner named.
+  EXPECT_TRUE(h.tie);
   EXPECT_DOUBLE_EQ(h.fitness_ratio, 1.0);
   EXPECT_NEAR(h.fitness_ratio_ci.lower, 10.0 / 11, 1e-12);
   EXPECT_NEAR(h.fitness_ratio_ci.upper, 12.0 / 11, 1e-12);

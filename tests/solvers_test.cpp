@@ -300,6 +300,36 @@ TEST(Success, OnlyVerifiedPointsImproveTheHistory) {
   EXPECT_EQ(res.history.back().evaluations, 7);
 }
 
+// Words that match the numbers: a method that fails with a verified answer
+// in hand (0.4 passes VerifiedAbove's check) is `stalled`, not `failed`;
+// with an answer that fails verification (0.2) it stays `failed`.
+class FailsWith : public Optimizer {
+ public:
+  explicit FailsWith(double x) : x_(x) {}
+  std::string name() const override { return "fails-with"; }
+  long default_budget(const Problem&) const override { return 10; }
+
+ protected:
+  Outcome run(const Problem& p, const RunContext&) const override {
+    p.fitness(&x_);
+    Outcome o;
+    o.x = {x_};
+    o.status = Status::failed;
+    o.message = "the method's own error";
+    return o;
+  }
+
+ private:
+  double x_;
+};
+
+TEST(Status, AFailedMethodWithAVerifiedAnswerIsStalled) {
+  const VerifiedAbove p;
+  EXPECT_EQ(FailsWith(0.4).minimize(p, {}).status, Status::stalled);
+  const VerifiedAbove q;
+  EXPECT_EQ(FailsWith(0.2).minimize(q, {}).status, Status::failed);
+}
+
 // The budget is a hard limit: the call after the last one it allows is
 // refused (the solver stopped, its answer the best point it evaluated within
 // the budget). At budgets that cut solvers mid line search, mid generation
