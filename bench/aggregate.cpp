@@ -330,9 +330,11 @@ Curves curves(const std::vector<RunRecord>& scenario_runs,
       s.ecdf.push_back(double(hit) / rts.size());
       std::vector<double> best;
       for (const RunRecord* r : rr) {
+        // A run whose answer fails verification reaches nothing (runtime()).
         double b = kInf;
-        for (const HistoryPoint& h : r->history)
-          if (h.evaluations <= e) b = std::min(b, h.best);
+        if (r->feasible)
+          for (const HistoryPoint& h : r->history)
+            if (h.evaluations <= e) b = std::min(b, h.best);
         best.push_back(b);
       }
       s.q25.push_back(quantile(best, 0.25));

@@ -128,8 +128,13 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   // failed; a method that failed with a verified answer in hand stopped
   // short of its own test, its answer good: `stalled` (the message says why).
   if (!std::isfinite(r.f) && r.status != Status::failed) r.status = Status::infeasible;
-  if (r.status == Status::failed && std::isfinite(r.f) && problem.acceptable(r.x.data()))
-    r.status = Status::stalled;
+  const bool verified = std::isfinite(r.f) && problem.acceptable(r.x.data());
+  if (r.status == Status::failed && verified) r.status = Status::stalled;
+  // A verified answer below the history's last point (a call no improvement
+  // of the best-so-far, behind a lower one that failed verification; a
+  // point the solver did not have evaluated) is the run's best at its end.
+  if (o.history && verified && (r.history.empty() || r.f < r.history.back().best))
+    r.history.push_back({r.calls.total(), r.f, true, r.calls, r.cpu_time_s});
   return r;
 }
 

@@ -139,6 +139,22 @@ TEST(BenchAggregates, HandComputed) {
   EXPECT_EQ(o.aRT_on(Axis::evaluations), art);
 }
 
+// The convergence curves read the one definition of success: a run whose
+// answer fails verification reaches nothing, whatever its history holds.
+// Three runs of A (f_ref 10): best-so-far 10 by call 500; an unverified
+// answer with 8 at call 50; 11 by call 200. At the last grid point the
+// best values are 10, +inf, 11: median 11 (10 if the unverified run's 8
+// counted); the ECDF over the 16 targets 10 (1 + 10^(k/5)): 16 + 0 + 6 of 48.
+TEST(BenchAggregates, CurvesCountNothingForAnUnverifiedAnswer) {
+  const std::vector<RunRecord> runs = {rec("A", 1, 10.0, true, 1000, 1, {{100, 12.0}, {500, 10.0}}),
+                                       rec("A", 2, 8.0, false, 1000, 1, {{50, 8.0}}),
+                                       rec("A", 3, 11.0, true, 1000, 1, {{200, 11.0}})};
+  const Curves c = curves(runs, {"A"}, 10.0);
+  ASSERT_EQ(c.series.size(), 1u);
+  EXPECT_EQ(c.series[0].median.back(), 11.0);
+  EXPECT_DOUBLE_EQ(c.series[0].ecdf.back(), 22.0 / 48);
+}
+
 TEST(BenchAggregates, OutputsFromARunsFile) {
   const fs::path dir = fresh("outputs");
   fs::create_directories(dir);

@@ -300,6 +300,34 @@ TEST(Success, OnlyVerifiedPointsImproveTheHistory) {
   EXPECT_EQ(res.history.back().evaluations, 7);
 }
 
+// A verified answer that is no improvement of the best-so-far (0.4, called
+// after 0.2, which fails verification) is the history's last point, at the
+// run's last call: the history and the answer agree.
+class AnswersAfterAFailingLowerPoint : public Optimizer {
+ public:
+  std::string name() const override { return "answers-after"; }
+  long default_budget(const Problem&) const override { return 10; }
+
+ protected:
+  Outcome run(const Problem& p, const RunContext&) const override {
+    for (double x : {0.9, 0.2, 0.4}) p.fitness(&x);
+    Outcome o;
+    o.x = {0.4};
+    o.status = Status::converged;
+    return o;
+  }
+};
+
+TEST(Success, AVerifiedAnswerEndsTheHistory) {
+  const VerifiedAbove p;
+  const Result r = AnswersAfterAFailingLowerPoint().minimize(p, {});
+  ASSERT_EQ(r.history.size(), 2u);
+  EXPECT_EQ(r.history[0].evaluations, 1);
+  EXPECT_EQ(r.history[0].best, 0.9);
+  EXPECT_EQ(r.history[1].evaluations, 3);
+  EXPECT_EQ(r.history[1].best, 0.4);
+}
+
 // Words that match the numbers: a method that fails with a verified answer
 // in hand (0.4 passes VerifiedAbove's check) is `stalled`, not `failed`;
 // with an answer that fails verification (0.2) it stays `failed`.
