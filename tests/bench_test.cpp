@@ -207,11 +207,11 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   // B (12.0 at call 50) reaches eps = 1, 0.63, 0.40, 0.25 (targets 20 .. 12.51): 4/16.
   EXPECT_NE(ecdf.find("paper-free,B,1000,0.250000\n"), std::string::npos) << ecdf;
   EXPECT_EQ(ecdf.find("paper-free,C,"), std::string::npos);  // no runs, no curve
-  // Convergence: best-so-far over the 3 seeds at 1000 is {9.0, 10.0, 10.05}
-  // (the history, feasible or not): quartiles 9.5, 10.0, 10.025; at 100
-  // {20, inf, inf}: median inf.
+  // Convergence: best-so-far over the 3 seeds at 1000 is {10.0, 10.05, inf}
+  // (run 3's answer fails verification: it reaches nothing, its 9.0 never
+  // counts): quartiles 10.025, 10.05, inf; at 100 {20, inf, inf}: median inf.
   const std::string conv = slurp(dir / "convergence.csv");
-  EXPECT_NE(conv.find("paper-free,A,1000,9.500000,10.000000,10.025000\n"), std::string::npos) << conv;
+  EXPECT_NE(conv.find("paper-free,A,1000,10.025000,10.050000,inf\n"), std::string::npos) << conv;
   EXPECT_NE(conv.find("paper-free,A,100,inf,inf,inf\n"), std::string::npos) << conv;
   // summary.json holds the same numbers as the tables, null for none.
   const auto js = nlohmann::json::parse(slurp(dir / "summary.json"));
