@@ -36,6 +36,7 @@
 #include "bench/stats.hpp"
 #include "problem/evaluation_log.hpp"
 #include "problem/problem.hpp"
+#include "problem/scenario.hpp"
 
 namespace armplan::bench {
 
@@ -52,10 +53,17 @@ struct RunRecord {
   CallCounts calls;       // the evaluation log's calls by kind
   long evaluations = 0;   // calls of any kind
   double wall_time_s = 0, cpu_time_s = 0;
+  // The fingerprint of the scenario's canonical definition the run was made
+  // on (definition_fingerprint); empty in records written before it.
+  std::string definition;
   std::string status;                 // how the solver stopped (Status)
   std::vector<HistoryPoint> history;  // verified best-so-far at each improvement's call
   std::vector<double> x;
+  long line = 0;  // its line in the runs.jsonl it was read from (not written)
 };
+// FNV-1a of a scenario's canonical definition (scenario_to_yaml), 16 hex
+// digits: what a run record is keyed by.
+std::string definition_fingerprint(const Scenario& s);
 // The verdict on a record's answer, apart from how its solver stopped:
 // "verified" (passes the dense verification), "unverified" (a finite
 // fitness that fails it), "infeasible" (no finite fitness), "lost" (no
@@ -140,6 +148,17 @@ struct BenchFolder {
   std::vector<RunRecord> runs;
 };
 BenchFolder open_bench(const std::string& dir);
+
+// What every reader of runs.jsonl does before it shows or uses a record
+// (report, plot, export, --resume, --update-references): each record's
+// scenario rebuilt (and its definition's fingerprint compared, where the
+// record has one), its x of the scenario's genes and within its bounds, its
+// fitness re-evaluated from x (1e-9 relative); the best answer of each
+// (scenario, solver), the one the tables present, verified on the dense
+// grid again. A record that disagrees is an InputError naming `path` and
+// its line. `scenarios`: definitions already resolved (by name), if any.
+void recheck_runs(const std::vector<RunRecord>& runs, const std::string& path,
+                  const std::map<std::string, Scenario>* scenarios = nullptr);
 
 // The solvers of `--suite default`.
 std::vector<std::string> default_suite();

@@ -39,6 +39,10 @@ bool flag(const nlohmann::json& j, const std::string& name);
 std::string text(const nlohmann::json& j, const std::string& name);
 std::vector<std::string> texts(const nlohmann::json& j, const std::string& name);
 std::vector<double> finites(const nlohmann::json& j, const std::string& name);
+// Parses JSON text whose objects must not repeat a key (the plain parser
+// keeps the last one silently): throws std::runtime_error "key 'K' appears
+// twice in one object" or the parser's own error.
+nlohmann::json parse_unique(const std::string& text);
 }  // namespace strict
 
 }  // namespace armplan

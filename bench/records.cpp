@@ -3,12 +3,15 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include "bench/bench.hpp"
 #include "bench/json.hpp"
 #include "problem/files.hpp"
 #include "problem/input_error.hpp"
+#include "problem/io/scenario_yaml.hpp"
+#include "problem/suite.hpp"
 
 namespace armplan {
 
@@ -77,6 +80,20 @@ std::vector<double> finites(const nlohmann::json& j, const std::string& name) {
   return out;
 }
 
+nlohmann::json parse_unique(const std::string& text) {
+  std::vector<std::set<std::string>> keys;  // of each open object
+  return nlohmann::json::parse(
+      text, [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+        using E = nlohmann::json::parse_event_t;
+        if (event == E::object_start) keys.emplace_back();
+        if (event == E::object_end && !keys.empty()) keys.pop_back();
+        if (event == E::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second)
+          throw std::runtime_error("key " + quote_value(parsed.get<std::string>()) +
+                                   " appears twice in one object");
+        return true;
+      });
+}
+
 }  // namespace strict
 
 using namespace strict;
@@ -127,6 +144,7 @@ nlohmann::ordered_json to_json(const RunRecord& r) {
           {"evaluations", r.evaluations},
           {"wall_time_s", r.wall_time_s},
           {"cpu_time_s", r.cpu_time_s},
+          {"definition", r.definition},
           {"status", r.status},
           {"verdict", verdict(r)},
           {"history", h},
@@ -156,6 +174,13 @@ RunRecord run_from_json(const nlohmann::json& j) {
   r.wall_time_s = finite(at("wall_time_s"), "wall_time_s", 0);
   r.cpu_time_s = j.contains("cpu_time_s") ? finite(at("cpu_time_s"), "cpu_time_s", 0) : 0.0;
   r.status = text(at("status"), "status");
+  if (j.contains("definition")) {
+    r.definition = text(at("definition"), "definition");
+    if (!r.definition.empty() &&
+        (r.definition.size() != 16 ||
+         r.definition.find_first_not_of("0123456789abcdef") != std::string::npos))
+      bad("definition", "not a fingerprint of 16 hex digits");
+  }
   const nlohmann::json& history = at("history");
   if (!history.is_array()) bad("history", "not a list");
   long last = 0;
@@ -198,22 +223,29 @@ std::vector<RunRecord> parse_runs(const std::string& text, const std::string& pa
   std::istringstream in(text);
   std::string line;
   std::vector<std::string> lines;
-  while (std::getline(in, line))
-    if (!line.empty()) lines.push_back(line);
+  std::vector<long> numbers;  // each kept line's number in the file
+  for (long n = 1; std::getline(in, line); ++n)
+    if (!line.empty()) {
+      lines.push_back(line);
+      numbers.push_back(n);
+    }
   for (size_t i = 0; i < lines.size(); ++i) {
     try {
       runs.push_back(run_from_json(nlohmann::json::parse(lines[i])));
+      runs.back().line = numbers[i];
     } catch (const std::exception& e) {
       if (i + 1 == lines.size()) {  // the line a kill cut short
         if (dropped) ++*dropped;
         continue;
       }
-      throw InputError(path + ": line " + std::to_string(i + 1) + " is not a run record (" +
+      throw InputError(path + ": line " + std::to_string(numbers[i]) + " is not a run record (" +
                        e.what() + ")");
     }
   }
   return runs;
 }
+
+std::string definition_fingerprint(const Scenario& s) { return fingerprint(scenario_to_yaml(s)); }
 
 const char* verdict(const RunRecord& r) {
   if (is_lost(r)) return "lost";

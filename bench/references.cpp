@@ -12,10 +12,12 @@
 
 namespace armplan::bench {
 
-References load_references(const std::string& path) {
+References load_references(const std::string& path, bool may_be_missing) {
   const std::optional<std::string> text = read_file_text(path);
   if (!text) {
     if (std::filesystem::exists(path)) throw InputError("references '" + path + "' cannot be read");
+    if (!may_be_missing)
+      throw InputError("references '" + path + "': no such file (--update-references makes one)");
     return {};
   }
   return parse_references(*text, path);
@@ -25,7 +27,7 @@ References parse_references(const std::string& content, const std::string& path)
   References refs;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(content);
+    j = strict::parse_unique(content);
   } catch (const std::exception& e) {
     throw InputError("references '" + path + "': not valid JSON (" + e.what() + ")");
   }
@@ -48,6 +50,8 @@ References parse_references(const std::string& content, const std::string& path)
     if (static_cast<int>(r.x.size()) != problem.dimension())
       throw InputError(where + ": x has " + std::to_string(r.x.size()) + " genes, the instance " +
                        std::to_string(problem.dimension()));
+    const std::vector<std::string> outside = bounds_violations(problem, r.x);
+    if (!outside.empty()) throw InputError(where + ": x: " + outside.front());
     const double f = problem.criteria(r.x.data()).fitness;
     if (!(std::abs(f - r.fitness) <= 1e-9 * std::max(1.0, std::abs(f))))
       throw InputError(where + ": stored fitness " + fmt(r.fitness, 10) + ", re-evaluated " +

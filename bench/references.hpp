@@ -25,9 +25,12 @@ struct Reference {
 };
 using References = std::map<std::string, Reference>;  // by scenario (instance id)
 
-// Reads and re-checks every entry; throws InputError naming the file, the
-// instance and what disagrees. A missing file is an empty set.
-References load_references(const std::string& path);
+// Reads and re-checks every entry (the stored fitness re-evaluated, the
+// point within the bounds and verified on the dense grid, no instance
+// twice); throws InputError naming the file, the instance and what
+// disagrees. A missing file is an error, or an empty set where the caller
+// is to make it (`may_be_missing`: --update-references).
+References load_references(const std::string& path, bool may_be_missing = false);
 // The same from the file's text (`path` names it in messages).
 References parse_references(const std::string& text, const std::string& path);
 void save_references(const std::string& path, const References& refs);

@@ -28,6 +28,7 @@
 #include "problem/files.hpp"
 #include "problem/input_error.hpp"
 #include "problem/io/scenario_yaml.hpp"
+#include "problem/numbers.hpp"
 #include "problem/rng.hpp"
 #include "problem/trajectory_problem.hpp"
 
@@ -90,6 +91,7 @@ RunRecord execute(const std::string& scenario_name, const Scenario& scenario,
   rec.cpu_time_s = r.cpu_time_s;
   rec.status = to_string(r.status);
   rec.history = r.history;
+  rec.definition = definition_fingerprint(scenario);
   return rec;
 }
 
@@ -271,13 +273,17 @@ Prepared validate(const Config& c) {
 
 // Creates the folder, or checks that its runs may be resumed; returns the
 // runs already done (a record cut by a kill dropped and the file repaired).
-std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
+// config.json holds the scenarios' canonical definitions, so that a resume
+// on a changed definition can name the fields that changed.
+std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostream& progress) {
   const fs::path dir = c.out;
   const fs::path runs_path = dir / "runs.jsonl", config_path = dir / "config.json";
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw InputError("--out '" + c.out + "': exists and is not a folder");
   const nlohmann::json config = nlohmann::json::parse(config_json(c).dump());
+  nlohmann::json definitions = nlohmann::json::object();
+  for (const auto& [name, scenario] : p.scenarios) definitions[name] = scenario_to_yaml(scenario);
   std::vector<RunRecord> done;
   if (fs::exists(runs_path)) {
     int dropped = 0;
@@ -297,6 +303,25 @@ std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
       throw InputError("--out '" + c.out + "' already holds " + std::to_string(done.size()) +
                        " runs" + (old == config ? " of this configuration" : " of another configuration") +
                        "; pass --resume to continue them, or choose another --out");
+    // Every run of a scenario made on the definition it has now.
+    for (const RunRecord& r : done) {
+      const auto it = p.scenarios.find(r.scenario);
+      if (it == p.scenarios.end() || r.definition.empty() ||
+          r.definition == definition_fingerprint(it->second))
+        continue;
+      std::string changes;
+      if (old.is_object() && old.contains("definitions") && old["definitions"].contains(r.scenario) &&
+          old["definitions"][r.scenario].is_string())
+        for (const std::string& d : definition_changes(old["definitions"][r.scenario].get<std::string>(),
+                                                       scenario_to_yaml(it->second)))
+          changes += (changes.empty() ? "" : "; ") + d;
+      throw InputError("--resume: '" + c.out + "' holds runs of scenario " + quote_value(r.scenario) +
+                       " made on another definition of it (" +
+                       (changes.empty() ? "fingerprint " + r.definition + ", now " +
+                                              definition_fingerprint(it->second)
+                                        : changes) +
+                       "); resume on the definition they were made on, or choose another --out");
+    }
     if (!old.is_null() && (old.value("budget", -1L) != c.budget ||
                            old.value("polish_top", 1) != c.polish_top))
       throw InputError("--resume: '" + c.out + "' holds runs with budget " +
@@ -315,6 +340,7 @@ std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
         ++duplicates;
     }
     done = std::move(unique);
+    recheck_runs(select(c, done), runs_path.string(), &p.scenarios);  // the runs it goes on with
     bool final_newline = true;
     {
       std::ifstream in(runs_path, std::ios::binary | std::ios::ate);
@@ -339,7 +365,9 @@ std::vector<RunRecord> open_folder(const Config& c, std::ostream& progress) {
     std::ofstream probe(runs_path, std::ios::app);
     if (!probe) throw InputError("--out '" + c.out + "': the folder is not writable");
   }
-  write_atomic(config_path, config.dump(2) + "\n");
+  nlohmann::json written = config;
+  written["definitions"] = definitions;
+  write_atomic(config_path, written.dump(2) + "\n");
   return done;
 }
 
@@ -461,8 +489,60 @@ BenchFolder open_bench(const std::string& dir) {
       throw InputError("'" + dir + "' is not a bench folder: " + f + " is missing");
   BenchFolder b;
   b.config = read_bench(dir);
-  b.runs = select(b.config, read_runs((fs::path(dir) / "runs.jsonl").string()));
+  const std::string runs = (fs::path(dir) / "runs.jsonl").string();
+  b.runs = select(b.config, read_runs(runs));
+  recheck_runs(b.runs, runs);
   return b;
+}
+
+void recheck_runs(const std::vector<RunRecord>& runs, const std::string& path,
+                  const std::map<std::string, Scenario>* scenarios) {
+  std::map<std::string, std::unique_ptr<TrajectoryProblem>> problems;
+  auto problem_of = [&](const RunRecord& r) -> const TrajectoryProblem& {
+    auto& slot = problems[r.scenario];
+    if (!slot) {
+      if (scenarios && scenarios->count(r.scenario))
+        slot = std::make_unique<TrajectoryProblem>(scenarios->at(r.scenario));
+      else
+        slot = std::make_unique<TrajectoryProblem>(resolve_scenario(r.scenario));
+    }
+    return *slot;
+  };
+  auto bad = [&](const RunRecord& r, const std::string& what) {
+    return InputError(path + ": line " + std::to_string(r.line) + " (" + r.scenario + ", " +
+                      r.solver + ", seed " + std::to_string(r.seed) + "): " + what);
+  };
+  std::map<std::pair<std::string, std::string>, const RunRecord*> best;
+  for (const RunRecord& r : runs) {
+    if (is_lost(r)) continue;
+    const TrajectoryProblem* q = nullptr;
+    try {
+      q = &problem_of(r);
+    } catch (const InputError& e) {
+      throw bad(r, e.what());
+    }
+    const TrajectoryProblem& p = *q;
+    if (!r.definition.empty() && r.definition != definition_fingerprint(p.scenario()))
+      throw bad(r, "made on another definition of the scenario (fingerprint " + r.definition +
+                       ", now " + definition_fingerprint(p.scenario()) + ")");
+    if (static_cast<int>(r.x.size()) != p.dimension())
+      throw bad(r, "x has " + std::to_string(r.x.size()) + " genes, the scenario " +
+                       std::to_string(p.dimension()));
+    const std::vector<std::string> outside = bounds_violations(p, r.x);
+    if (!outside.empty()) throw bad(r, "x: " + outside.front());
+    const double f = p.criteria(r.x.data()).fitness;
+    const bool same = std::isfinite(f) ? std::abs(f - r.fitness) <= 1e-9 * std::max(1.0, std::abs(f))
+                                       : !std::isfinite(r.fitness);
+    if (!same)
+      throw bad(r, "stored fitness " + exact_text(r.fitness) + ", re-evaluated from x " +
+                       exact_text(f));
+    if (!r.feasible) continue;
+    const RunRecord*& b = best[{r.scenario, r.solver}];
+    if (!b || r.fitness < b->fitness) b = &r;
+  }
+  for (const auto& [key, r] : best)
+    if (!problem_of(*r).verify(r->x.data()).feasible)
+      throw bad(*r, "recorded as verified, but fails the dense-grid verification");
 }
 
 RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,
@@ -525,11 +605,11 @@ std::unique_ptr<Session> open_session(const Config& config, std::ostream& progre
   s->c = config;
   Config& c = s->c;
   if (!c.references.empty()) {
-    s->refs = load_references(c.references);  // checked before any run
+    s->refs = load_references(c.references, c.update_references);  // checked before any run
     for (const auto& [id, r] : s->refs) c.reference_values[id] = r.fitness;
   }
   s->p = validate(c);
-  s->done = open_folder(c, progress);
+  s->done = open_folder(c, s->p, progress);
   // runs.jsonl writable before anything else is written or said.
   s->runs_file = (fs::path(c.out) / "runs.jsonl").string();
   s->out.open(s->runs_file, std::ios::app);

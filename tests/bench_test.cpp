@@ -30,6 +30,7 @@
 #include "bench/tables.hpp"
 #include "bench/writers.hpp"
 #include "problem/input_error.hpp"
+#include "problem/io/scenario_yaml.hpp"
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 #include "problem/scenario.hpp"
@@ -371,7 +372,9 @@ TEST(References, CheckedOnLoadImprovedByVerifiedRuns) {
   const fs::path dir = fresh("refs");
   fs::create_directories(dir);
   const std::string path = (dir / "refs.json").string();
-  EXPECT_TRUE(load_references(path).empty());  // no file: none
+  // No file: an error, unless the caller is to make it (--update-references).
+  EXPECT_THROW(load_references(path), InputError);
+  EXPECT_TRUE(load_references(path, true).empty());
   // A verified point: ga>ipopt on paper/free.
   Config c;
   c.scenarios = {"paper/free"};
@@ -436,6 +439,32 @@ TEST(References, CheckedOnLoadImprovedByVerifiedRuns) {
     j["references"]["paper/free"]["fitness"] = p.criteria(v.data()).fitness;
   });
   EXPECT_NE(msg.find("fails the dense-grid verification"), std::string::npos) << msg;
+  // A point outside the search bounds (t1 below its 0.1 s bound), its own
+  // fitness stored: rejected, naming the gene.
+  const std::string outside = tampered([](nlohmann::json& j) {
+    auto& x = j["references"]["paper/free"]["x"];
+    x[7] = 0.05;
+    const TrajectoryProblem p(*builtin_scenario("paper-free"));
+    const auto v = x.get<std::vector<double>>();
+    j["references"]["paper/free"]["fitness"] = p.criteria(v.data()).fitness;
+  });
+  EXPECT_NE(outside.find("'paper/free': x: gene 8"), std::string::npos) << outside;
+  // The same instance twice (the parser would keep the last one): rejected.
+  {
+    const std::string text = slurp(path);
+    const size_t open = text.find("\"paper/free\"");
+    ASSERT_NE(open, std::string::npos);
+    const size_t close = text.find('}', open);
+    const std::string entry = text.substr(open, close + 1 - open);
+    const std::string twice = text.substr(0, open) + entry + ",\n" + entry + text.substr(close + 1);
+    try {
+      parse_references(twice, "twice.json");
+      ADD_FAILURE() << "a duplicate instance was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'paper/free' appears twice"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // The IOHprofiler export, read back by a reader written from the format's
@@ -938,4 +967,106 @@ TEST(BenchResume, DuplicatesMissingNewlineBadSeedBadConfig) {
   }
   EXPECT_FALSE(fs::exists(dir / "full.txt"));
   EXPECT_FALSE(fs::is_symlink(dir / "full.txt.tmp"));
+}
+
+// Readers re-check what they show: a record whose fitness is edited to 1.0
+// (x unchanged), or whose x lost a gene, is an error naming its line for the
+// post-processing reader (report, plot, export), for --resume and for
+// --update-references, which then writes no references file. The untouched
+// folder reads as it is.
+TEST(BenchReaders, ATamperedRecordIsAnErrorNamingItsLine) {
+  const fs::path dir = fresh("tampered");
+  Config c;
+  c.scenarios = {"paper-free"};
+  c.solvers = {"ga"};
+  c.seeds = 2;
+  c.budget = 400;
+  c.out = (dir / "bench").string();
+  std::ostringstream sink;
+  run(c, sink);
+  EXPECT_EQ(open_bench(c.out).runs.size(), 2u);
+  const fs::path runs = fs::path(c.out) / "runs.jsonl";
+  const std::string original = slurp(runs);
+  auto tamper = [&](const std::function<void(nlohmann::json&)>& edit) {
+    std::istringstream in(original);
+    std::string first, second;
+    std::getline(in, first);
+    std::getline(in, second);
+    nlohmann::json j = nlohmann::json::parse(second);
+    edit(j);
+    std::ofstream(runs) << first << "\n" << j.dump() << "\n";
+  };
+  auto error_of = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  tamper([](nlohmann::json& j) { j["fitness"] = 1.0; });
+  std::string e = error_of([&] { open_bench(c.out); });
+  EXPECT_NE(e.find("runs.jsonl: line 2 (paper-free, ga, seed "), std::string::npos) << e;
+  EXPECT_NE(e.find("): stored fitness 1, re-evaluated"), std::string::npos) << e;
+  Config resume = c;
+  resume.resume = true;
+  resume.references = (dir / "refs.json").string();
+  resume.update_references = true;
+  e = error_of([&] { run(resume, sink); });
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(dir / "refs.json"));
+  tamper([](nlohmann::json& j) { j["x"].erase(0); });
+  e = error_of([&] { open_bench(c.out); });
+  EXPECT_NE(e.find("line 2 (paper-free, ga, seed "), std::string::npos) << e;
+  EXPECT_NE(e.find("): x has 8 genes, the scenario 9"), std::string::npos) << e;
+}
+
+// --resume is keyed by the definition: every record carries the fingerprint
+// of its scenario's canonical definition; after the scenario file is edited
+// (torque limits x 10), a resume is refused, naming the field that changed
+// and its two values, and nothing is run.
+TEST(BenchResume, AChangedScenarioDefinitionIsRefused) {
+  const fs::path dir = fresh("definition");
+  fs::create_directories(dir);
+  const fs::path file = dir / "arm.yaml";
+  Scenario s = *builtin_scenario("paper-free");
+  std::ofstream(file) << scenario_to_yaml(s);
+  Config c;
+  c.scenarios = {file.string()};
+  c.solvers = {"random"};
+  c.seeds = 1;
+  c.budget = 100;
+  c.out = (dir / "bench").string();
+  std::ostringstream sink;
+  run(c, sink);
+  const RunRecord r = read_runs(c.out + "/runs.jsonl").at(0);
+  EXPECT_EQ(r.definition, definition_fingerprint(s));
+  for (double& t : s.robot.torque_limits) t *= 10;
+  std::ofstream(file) << scenario_to_yaml(s);
+  c.seeds = 2;
+  c.resume = true;
+  try {
+    run(c, sink);
+    ADD_FAILURE() << "resumed on a changed definition";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("robot.torque_limits: [45, 20, 5] -> [450, 200, 50]"),
+              std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_runs(c.out + "/runs.jsonl").size(), 1u);
+}
+
+// The fields in which two canonical definitions differ, by key path
+// (hand-written YAML: a nested list of maps, a field only one has).
+TEST(Definitions, ChangesNameTheFieldPaths) {
+  const std::string a =
+      "name: x\nrobot:\n  lengths: [1, 1]\nobstacles:\n  - center: [0, 1]\n    radius: 0.3\n"
+      "  - center: [1, 1]\n    radius: 0.2\n";
+  const std::string b =
+      "name: x\nrobot:\n  lengths: [1, 2]\nobstacles:\n  - center: [0, 1]\n    radius: 0.3\n"
+      "  - center: [1, 1]\n    radius: 0.25\nvia_points: 2\n";
+  const std::vector<std::string> expected{"robot.lengths: [1, 1] -> [1, 2]",
+                                          "obstacles.2.radius: 0.2 -> 0.25",
+                                          "via_points: (none) -> 2"};
+  EXPECT_EQ(definition_changes(a, b), expected);
+  EXPECT_TRUE(definition_changes(a, a).empty());
 }

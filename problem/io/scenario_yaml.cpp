@@ -330,6 +330,64 @@ Scenario resolve_scenario(const std::string& name_or_path) {
                    "), a suite instance (armplan suite list) nor an existing file");
 }
 
+namespace {
+
+// Each line of a block-style YAML text by its key path ("robot.lengths",
+// "obstacles.1.radius"): the keys of the lines above it at smaller
+// indentation, list items numbered from 1.
+std::vector<std::pair<std::string, std::string>> yaml_fields(const std::string& text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  std::vector<std::pair<size_t, std::string>> parents;  // (indentation, key)
+  std::map<std::string, int> items;                     // list items so far, by parent path
+  std::istringstream in(text);
+  auto path_of = [&] {
+    std::string p;
+    for (const auto& [indent, key] : parents) p += (p.empty() ? "" : ".") + key;
+    return p;
+  };
+  for (std::string line; std::getline(in, line);) {
+    size_t indent = line.find_first_not_of(' ');
+    if (indent == std::string::npos) continue;
+    std::string rest = line.substr(indent);
+    while (!parents.empty() && parents.back().first >= indent) parents.pop_back();
+    if (rest.rfind("- ", 0) == 0) {  // a list item: numbered, its first key on the same line
+      const std::string number = std::to_string(++items[path_of()]);
+      parents.emplace_back(indent, number);
+      indent += 2;
+      rest = rest.substr(2);
+    }
+    const size_t colon = rest.find(':');
+    const std::string key = colon == std::string::npos ? rest : rest.substr(0, colon);
+    std::string value = colon == std::string::npos ? "" : rest.substr(colon + 1);
+    value.erase(0, value.find_first_not_of(' '));
+    const std::string path = path_of();
+    if (value.empty()) {
+      parents.emplace_back(indent, key);  // a block below
+      continue;
+    }
+    out.emplace_back((path.empty() ? "" : path + ".") + key, value);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> definition_changes(const std::string& before, const std::string& after) {
+  const auto a = yaml_fields(before), b = yaml_fields(after);
+  std::map<std::string, std::string> in_b(b.begin(), b.end()), in_a(a.begin(), a.end());
+  std::vector<std::string> out;
+  for (const auto& [k, v] : a) {
+    const auto it = in_b.find(k);
+    if (it == in_b.end())
+      out.push_back(k + ": " + v + " -> (none)");
+    else if (it->second != v)
+      out.push_back(k + ": " + v + " -> " + it->second);
+  }
+  for (const auto& [k, v] : b)
+    if (!in_a.count(k)) out.push_back(k + ": (none) -> " + v);
+  return out;
+}
+
 std::string scenario_to_yaml(const Scenario& s) {
   YAML::Emitter out;
   out.SetDoublePrecision(17);

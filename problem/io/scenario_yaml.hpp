@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "problem/scenario.hpp"
 
@@ -20,7 +21,12 @@ std::string suite_instance_yaml(const std::string& id);
 // The suite file (suites/NAME.yaml): every instance with its dimension and
 // the fingerprint of its YAML, so that a changed generator is caught.
 std::string suite_file_yaml(const std::string& suite);
-// The scenario written back as YAML (every field, defaults included).
+// The scenario written back as YAML (every field, defaults included): its
+// canonical definition.
 std::string scenario_to_yaml(const Scenario& s);
+// The fields in which two canonical definitions (scenario_to_yaml) differ,
+// each as "robot.torque_limits: [45, 20, 5] -> [450, 200, 50]" (a field
+// only one has: "-> (none)" or "(none) -> ..."), in the order they appear.
+std::vector<std::string> definition_changes(const std::string& before, const std::string& after);
 
 }  // namespace armplan
