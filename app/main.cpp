@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "adapters/solvers.hpp"
@@ -163,13 +164,43 @@ int cmd_plot(const PlotArgs& a) {
 
 // Exit status: 0 the file agrees and the trajectory is feasible; 3 it
 // agrees and the trajectory fails verification; 5 the file disagrees with a
-// fresh evaluation (each difference printed); 2 unreadable or malformed.
-int cmd_verify(const std::string& path) {
+// fresh evaluation (each difference printed); 6 the embedded scenario
+// definition is not its source's (each field printed; the trajectory is
+// evaluated on the source's); 2 unreadable or malformed. The source: a
+// built-in scenario or suite instance rebuilt from the file's scenario id,
+// or `scenario_file` when given; with neither, the embedded definition only
+// (said so).
+int cmd_verify(const std::string& path, const std::string& scenario_file) {
   const SolutionFile file = load_solution(path);
-  const Scenario& scenario = file.scenario;
+  std::optional<Scenario> source;
+  std::string source_name;
+  const std::string id = file.json.value("scenario", std::string());
+  std::error_code ec;
+  if (!scenario_file.empty()) {
+    source = load_scenario_file(scenario_file);
+    source_name = scenario_file;
+  } else if (builtin_scenario(id) || (is_suite_instance(id) && !std::filesystem::exists(id, ec))) {
+    source = resolve_scenario(id);
+    source_name = "the " + std::string(builtin_scenario(id) ? "built-in scenario " : "suite instance ") +
+                  quote_value(id);
+  }
+  std::vector<std::string> changed;
+  if (source) changed = definition_changes(scenario_to_yaml(file.scenario), scenario_to_yaml(*source));
+  const Scenario& scenario = source ? *source : file.scenario;
   const TrajectoryProblem problem(scenario);
   const SolutionCheck check = check_solution(problem, file, path);
   std::cout << "scenario  " << scenario.name << "\n" << summary_text(problem, check.report, file.x);
+  if (!source)
+    std::cout << "source    none to compare: checked against the definition embedded in the file "
+                 "only (--scenario FILE names its source)\n";
+  for (const std::string& d : changed) std::cout << "DEFINITION " << d << "\n";
+  if (!changed.empty()) {
+    std::cerr << "armplan: " << path << "'s embedded scenario definition differs from "
+              << source_name << " in " << changed.size()
+              << " fields (embedded -> source; evaluated on the source's); exit status 6\n";
+    return 6;
+  }
+  if (source) std::cout << "source    the embedded definition is " << source_name << "'s\n";
   for (const std::string& d : check.differences) std::cout << "DIFFERS   " << d << "\n";
   if (!check.differences.empty()) {
     std::cerr << "armplan: " << path << " disagrees with a fresh evaluation in "
@@ -502,6 +533,10 @@ int main(int argc, char** argv) {
   std::string verify_path;
   auto* verify = app.add_subcommand("verify", "re-evaluate a saved solution.json");
   verify->add_option("solution", verify_path, "path to solution.json")->required();
+  std::string verify_scenario;
+  verify->add_option("--scenario", verify_scenario,
+                     "the scenario file the solution was made on, to compare with the definition "
+                     "it embeds (built-in scenarios and suite instances are rebuilt from their id)");
 
   auto* list = app.add_subcommand("list", "list scenarios and solvers");
 
@@ -626,7 +661,7 @@ int main(int argc, char** argv) {
       throw InputError("under mpirun only `armplan bench` and `armplan references` run (every "
                        "rank would do the whole command)");
     if (*solve) return cmd_solve(sa);
-    if (*verify) return cmd_verify(verify_path);
+    if (*verify) return cmd_verify(verify_path, verify_scenario);
     if (*list) return cmd_list();
     if (*paper) return cmd_paper(pa);
     if (*pareto) return cmd_pareto(pe);

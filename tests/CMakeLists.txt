@@ -17,7 +17,7 @@ target_compile_definitions(simd_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURC
 target_compile_definitions(gradient_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(scenario_test armplan::problem armplan::problem_io)
 armplan_test(ga_test armplan::solvers armplan::problem)
-armplan_test(cli_test armplan::problem)
+armplan_test(cli_test armplan::problem armplan::problem_io)
 target_compile_definitions(cli_test PRIVATE
   ARMPLAN_EXE="$<TARGET_FILE:armplan>"
   ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,6 +3,9 @@
 // line, a non-zero exit and no output files.
 #include <gtest/gtest.h>
 
+#include "problem/io/scenario_yaml.hpp"
+#include "problem/scenario.hpp"
+
 #include "test_util.hpp"
 
 #include <nlohmann/json.hpp>
@@ -410,6 +413,54 @@ TEST(Cli, VerifyRecomputesEveryField) {
     EXPECT_NE(r.err.find("not valid JSON ([json.exception.out_of_range.406] number overflow "
                          "parsing '1e999')"), std::string::npos) << r.err;
   }
+}
+
+// verify re-derives the scenario: a solution made on paper-obstacle with its
+// torque limits x 10 (a file), its id set to the built-in's, agrees with
+// itself (its stored values are its own definition's) and would pass
+// against the definition it embeds; against the built-in it names it is
+// refused (exit 6, the field and both values). A file scenario is compared
+// with --scenario FILE when given (exit 6 against the paper's file); without
+// it verify says it checked the embedded definition only.
+TEST(Cli, VerifyComparesTheEmbeddedDefinitionWithItsSource) {
+  const fs::path dir = fresh("verify-source");
+  const CmdRun s = run_armplan("solve --scenario paper-obstacle --solver random --budget 30 --out " +
+                               (dir / "bad").string());
+  ASSERT_TRUE(s.code == 0 || s.code == 4) << s.out << s.err;
+  // The edited file: the solver's own writer on the edited scenario, with
+  // the original scenario id: what a hand edit plus recomputation gives.
+  const fs::path edited_yaml = dir / "edited.yaml";
+  {
+    armplan::Scenario e = *armplan::builtin_scenario("paper-obstacle");
+    for (double& t : e.robot.torque_limits) t *= 10;
+    std::ofstream(edited_yaml) << armplan::scenario_to_yaml(e);
+  }
+  const nlohmann::json orig = nlohmann::json::parse(slurp(dir / "bad" / "solution.json"));
+  const CmdRun again = run_armplan("solve --scenario " + edited_yaml.string() +
+                                   " --solver random --budget 30 --out " + (dir / "edited").string());
+  nlohmann::json j = nlohmann::json::parse(slurp(dir / "edited" / "solution.json"));
+  j["scenario"] = orig["scenario"];
+  std::ofstream(dir / "tampered.json") << j.dump(2);
+  // Against the embedded definition alone it would pass (exit 0): the file
+  // agrees with itself.
+  const CmdRun self = run_armplan("verify " + (dir / "edited" / "solution.json").string());
+  EXPECT_EQ(self.code, 0) << self.out << self.err;
+  EXPECT_NE(self.out.find("checked against the definition embedded in the file only"),
+            std::string::npos) << self.out;
+  const CmdRun r = run_armplan("verify " + (dir / "tampered.json").string());
+  EXPECT_EQ(r.code, 6) << r.out << r.err;
+  EXPECT_NE(r.out.find("DEFINITION robot.torque_limits: [450, 200, 50] -> [45, 20, 5]"),
+            std::string::npos) << r.out;
+  const CmdRun f = run_armplan("verify " + (dir / "edited" / "solution.json").string() +
+                               " --scenario " + std::string(ARMPLAN_SOURCE_DIR) +
+                               "/scenarios/paper-obstacle.yaml");
+  EXPECT_EQ(f.code, 6) << f.out << f.err;
+  EXPECT_NE(f.out.find("DEFINITION robot.torque_limits: [450, 200, 50] -> [45, 20, 5]"),
+            std::string::npos) << f.out;
+  const CmdRun ok = run_armplan("verify " + (dir / "bad" / "solution.json").string());
+  EXPECT_EQ(ok.code, s.code == 0 ? 0 : 3) << ok.out << ok.err;
+  EXPECT_NE(ok.out.find("the embedded definition is the built-in scenario 'paper-obstacle''s"),
+            std::string::npos) << ok.out;
 }
 
 // A full disk under solve (its first file's temporary is /dev/full): one
