@@ -32,6 +32,18 @@ const TrajectoryProblem& problem() {
   return p;
 }
 
+// The dense verification of an answer (what the success rule pays per
+// improvement it checks): ga>ipopt's point above (Arg 0) and the hybrid's
+// paper-obstacle answer of seed 1 (Arg 1), which touches the obstacle.
+void BM_Verify(benchmark::State& st) {
+  static const std::vector<double> kTouching = {0.643239, 2.018232, -0.662510, -3.096644, 0.415319,
+                                                0.785398, 0.000640, 0.970162, 1.366137};
+  const auto& p = problem();
+  const std::vector<double>& x = st.range(0) == 0 ? kX : kTouching;
+  for (auto _ : st) benchmark::DoNotOptimize(p.verify(x.data()));
+}
+BENCHMARK(BM_Verify)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void BM_PaperFitness(benchmark::State& st) {
   const auto& p = problem();
   for (auto _ : st) benchmark::DoNotOptimize(p.fitness(kX.data()));
