@@ -128,7 +128,9 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   // failed; a method that failed with a verified answer in hand stopped
   // short of its own test, its answer good: `stalled` (the message says why).
   if (!std::isfinite(r.f) && r.status != Status::failed) r.status = Status::infeasible;
-  const bool verified = std::isfinite(r.f) && problem.acceptable(r.x.data());
+  // (One dense check, only where its answer is used.)
+  const bool verified = (r.status == Status::failed || o.history) && std::isfinite(r.f) &&
+                        problem.acceptable(r.x.data());
   if (r.status == Status::failed && verified) r.status = Status::stalled;
   // A verified answer below the history's last point (a call no improvement
   // of the best-so-far, behind a lower one that failed verification; a

@@ -211,7 +211,8 @@ LogScope::LogScope(const Problem& problem, EvaluationLog& log)
     : problem_(problem), log_(log), previous_(problem.log_.load()) {
   log.problem_ = &problem;
   log.dimension_ = problem.dimension();
-  log.xs_.reserve(log.expected_ * static_cast<size_t>(log.dimension_));
+  // Room for the calls' points up to 100,000 calls (beyond, it grows).
+  log.xs_.reserve(std::min<size_t>(log.expected_, 100'000) * static_cast<size_t>(log.dimension_));
   log.parent_ = previous_;
   // A view's first log nests in its owner's (a run on an exchange view
   // within a run on the problem: the hybrid's): the outer run's time then

@@ -21,7 +21,8 @@
 //   calls' paper fitness, each improvement checked after the run (uncounted)
 //   on the problem's dense verification (Problem::acceptable); only those
 //   that pass count. A point feasible at the fitness' samples only never
-//   counts.
+//   counts. For this (and best_point()) the log keeps every call's point:
+//   8 bytes a gene a call (1.2 MB for the GA's 16,200 calls on 9 genes).
 #pragma once
 
 #include <cstdint>

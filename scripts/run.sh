@@ -24,7 +24,7 @@ PACKAGES=(g++ cmake make pkg-config
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox chromium libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest libxsimd-dev
-  liblapack3 libblas3)
+  liblapack3 libblas3 ccache)
 
 # The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
 # runtimes and its OpenMP.
@@ -44,8 +44,14 @@ install() {
   fi
 }
 
+# Every build through ccache: a clone anywhere on this machine reuses the
+# objects any earlier build of the same sources made (paths taken relative
+# to the clone; the cache in ccache's default folder).
+export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=true
+CACHE=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+
 build() {
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "${CACHE[@]}" >/dev/null
   cmake --build build -j"$(nproc)"
 }
 
@@ -70,7 +76,7 @@ case "${1:-}" in
     # TSan sees all of its synchronization (with OpenMP it needed libomp's
     # Archer, and with GCC's libgomp every barrier was invisible to it).
     # tests/tsan.supp would hold a false positive with its reason (none now).
-    CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    CC=clang CXX=clang++ cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo "${CACHE[@]}" \
       -DCMAKE_CXX_FLAGS="-fsanitize=thread -O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" \
       -DARMPLAN_BUILD_TESTS=OFF -DARMPLAN_BUILD_BENCH=OFF -DARMPLAN_WITH_PYTHON=OFF >/dev/null
     cmake --build build-tsan -j"$(nproc)" --target armplan
@@ -91,7 +97,7 @@ case "${1:-}" in
     # The backends are optional (docs/extending.md): without NLopt, Ipopt,
     # Ceres' solvers and pagmo, armplan still builds and runs.
     install
-    cmake -S . -B build-lean -DCMAKE_BUILD_TYPE=Release -DARMPLAN_WITH_NLOPT=OFF \
+    cmake -S . -B build-lean -DCMAKE_BUILD_TYPE=Release "${CACHE[@]}" -DARMPLAN_WITH_NLOPT=OFF \
       -DARMPLAN_WITH_IPOPT=OFF -DARMPLAN_WITH_CERES=OFF -DARMPLAN_WITH_PAGMO=OFF \
       -DARMPLAN_WITH_MPI=OFF -DARMPLAN_WITH_PYTHON=OFF -DARMPLAN_BUILD_TESTS=OFF \
       -DARMPLAN_BUILD_BENCH=OFF >/dev/null
@@ -122,7 +128,7 @@ case "${1:-}" in
     # checks that ASan's malloc gives 16-byte aligned blocks.
     flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
     flags+=" -fsanitize=fuzzer-no-link -DEIGEN_MALLOC_ALREADY_ALIGNED=1"
-    CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="$flags" \
+    CC=clang CXX=clang++ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug "${CACHE[@]}" -DCMAKE_CXX_FLAGS="$flags" \
       -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DARMPLAN_BUILD_BENCH=OFF \
       -DARMPLAN_BUILD_FUZZERS=ON -DARMPLAN_WITH_PYTHON=OFF -DARMPLAN_TEST_PACKAGE=OFF >/dev/null
     cmake --build build-asan -j"$(nproc)"
