@@ -306,9 +306,13 @@ std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostr
     // Every run of a scenario made on the definition it has now.
     for (const RunRecord& r : done) {
       const auto it = p.scenarios.find(r.scenario);
-      if (it == p.scenarios.end() || r.definition.empty() ||
-          r.definition == definition_fingerprint(it->second))
-        continue;
+      if (it == p.scenarios.end() || is_lost(r)) continue;
+      if (r.definition.empty())
+        throw InputError("--resume: " + runs_path.string() + ": line " + std::to_string(r.line) +
+                         " was written by an earlier armplan (no scenario fingerprint, a history "
+                         "not verified on the dense grid): its runs cannot be continued; choose "
+                         "another --out");
+      if (r.definition == definition_fingerprint(it->second)) continue;
       std::string changes;
       if (old.is_object() && old.contains("definitions") && old["definitions"].contains(r.scenario) &&
           old["definitions"][r.scenario].is_string())

@@ -1053,6 +1053,16 @@ TEST(BenchResume, AChangedScenarioDefinitionIsRefused) {
               std::string::npos) << e.what();
   }
   EXPECT_EQ(read_runs(c.out + "/runs.jsonl").size(), 1u);
+  // A record with no fingerprint (written before records had one, its
+  // history not verified): not continued either.
+  {
+    nlohmann::json j = to_json(r);
+    j.erase("definition");
+    std::ofstream(c.out + "/runs.jsonl") << j.dump() << "\n";
+  }
+  std::ofstream(file) << scenario_to_yaml(*builtin_scenario("paper-free"));
+  EXPECT_THROW(run(c, sink), InputError);
+  EXPECT_EQ(read_runs(c.out + "/runs.jsonl").size(), 1u);
 }
 
 // The fields in which two canonical definitions differ, by key path
