@@ -277,7 +277,7 @@ HtmlReportResult write_html_report(const std::string& bench_dir, const std::stri
   h << (sc.empty() ? "<p class=\"note\">One dimension only, or no figures: no scaling figure.</p>\n" : sc);
 
   h << "<h2 id=\"scenarios\">Per scenario</h2>\n<p class=\"note\">Statistics of the paper "
-       "fitness over the runs whose final point passed the dense-grid verification; median, "
+       "fitness over the runs whose final point passed verification (continuous time); median, "
        "all runs: an infeasible run counts as +inf, with a 95% bootstrap interval (1000 "
        "resamples). vs best: two-sided Wilcoxon rank-sum against the solver of the lowest such "
        "median, Holm-corrected; green: the best and those not significantly worse at 0.05. "

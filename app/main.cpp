@@ -122,7 +122,7 @@ int cmd_solve(const SolveArgs& a) {
                                                       std::to_string(a.seed),
                                     out.path().string()),
                       out.path().string());
-  // A trajectory that fails the dense-grid verification is not a result to
+  // A trajectory that fails verification (continuous time) is not a result to
   // use: the files are written (to inspect), the exit status says so.
   const bool usable = rep.verification.feasible && std::isfinite(rep.criteria.fitness);
   if (!usable) {

@@ -57,7 +57,7 @@ References parse_references(const std::string& content, const std::string& path)
       throw InputError(where + ": stored fitness " + fmt(r.fitness, 10) + ", re-evaluated " +
                        fmt(f, 10));
     if (!problem.verify(r.x.data()).feasible)
-      throw InputError(where + ": the point fails the dense-grid verification");
+      throw InputError(where + ": the point fails verification (continuous time)");
     refs[id] = r;
   }
   return refs;

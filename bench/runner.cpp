@@ -546,7 +546,7 @@ void recheck_runs(const std::vector<RunRecord>& runs, const std::string& path,
   }
   for (const auto& [key, r] : best)
     if (!problem_of(*r).verify(r->x.data()).feasible)
-      throw bad(*r, "recorded as verified, but fails the dense-grid verification");
+      throw bad(*r, "recorded as verified, but fails verification (continuous time)");
 }
 
 RunRecord execute_job(const Config& c, const std::string& scenario, const std::string& solver,

@@ -57,7 +57,7 @@ std::string md_header(const Config& c) {
      << c.seeds << " seeds per solver, budget "
      << (c.budget > 0 ? std::to_string(c.budget) : std::string("(each solver's default)"))
      << " evaluations per run. Statistics of the paper fitness over the runs whose final point "
-        "passed the dense-grid verification. Targets f_ref (1 + eps), eps = 10%, 1%, 0.1% here "
+        "passed verification (continuous time). Targets f_ref (1 + eps), eps = 10%, 1%, 0.1% here "
         "(summary.json and summary.csv: 100%, 30%, 10%, 3%, 1%, 0.3%, 0.1%); "
         "succ = runs that reached the target (feasible final point); aRT = COCO's average "
         "running time: the cost of all runs (to the target for the successful ones) over the "

@@ -95,7 +95,7 @@ class Problem {
               double* jacobian) const;
 
   // Whether x passes the problem's own trust check (for the trajectory
-  // problem: the dense-grid verification of torque and clearance). Not an
+  // problem: verification (continuous time) of torque and clearance). Not an
   // evaluation: uncounted, and much dearer than one; solvers call it only to
   // choose between finished candidates. Default: every point passes.
   virtual bool acceptable(const double* x) const { return true; }

@@ -33,6 +33,18 @@ struct PoseSpec {
 // The relative slack of a deadline (Scenario::max_time) in the dense check:
 // Ipopt meets its constraints to ~1e-8, not exactly.
 inline constexpr double kDeadlineTolerance = 1e-6;
+// Verification in continuous time: the true minimum clearance between the
+// dense samples (refined to ~1e-11 s) may be this far below
+// clearance_tolerance [m]: the round-off of a solution that touches an
+// obstacle (a constrained solver meets its rows to ~1e-10 m at the instants
+// it constrains, and the minimum moves between them).
+inline constexpr double kContinuousClearanceSlack = 1e-9;
+// The clearance margin [m] a view of the exchange method adds to every
+// clearance row (smooth.clearance_margin m becomes m + 1e-6): a solution that
+// touches the obstacle at its constrained instants keeps 1 um there, so that
+// the dips between them (a link sliding along an obstacle) end within
+// kContinuousClearanceSlack of the tolerance in a round or two.
+inline constexpr double kExchangeClearanceMargin = 1e-6;
 // The exchange method's torque threshold: it adds a point where |tau| /
 // tau_max exceeds 1 by more than this (or than verification.torque_tolerance
 // if that is smaller), so that its answer's peak ratio is <= 1 to the

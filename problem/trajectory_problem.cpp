@@ -1,11 +1,14 @@
 #include "problem/trajectory_problem.hpp"
 
+#include <boost/math/tools/minima.hpp>
 #include <ceres/jet.h>
 
 #include <algorithm>
 #include <iterator>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
+#include <tuple>
 #include <type_traits>
 
 #include "problem/arm_kernel.hpp"
@@ -235,6 +238,44 @@ template <typename T, typename Tau, typename P>
   });
 }
 
+// Continuous time. The verification's channels at any instant of a segment
+// (local time t), in the smooth form's row order: each joint's
+// |tau_i| / tau_i,max, then each obstacle and link's clearance (distance
+// from the obstacle's centre to the link, less its radius).
+void channels_at(const Scenario& s, const Trajectory<double>& traj, int n, int segment, double t,
+                 std::vector<double>& out) {
+  std::vector<double> q(n), qd(n), qdd(n), tau(n);
+  std::vector<Vec2<double>> p(n);
+  traj.evaluate<0>(segment, t, q.data(), qd.data(), qdd.data());
+  detail::arm_state<0, true>(s.robot, q.data(), qd.data(), qdd.data(), p.data(), tau.data());
+  out.assign(n + n * s.obstacles.size(), 0.0);
+  for (int i = 0; i < n; ++i) out[i] = std::abs(tau[i]) / s.robot.torque_limits[i];
+  for_each_link_obstacle(s.obstacles, p, n, [&](const Circle& ob, int o, int l, double d2) {
+    out[n + o * n + l] = std::sqrt(d2) - ob.radius;
+  });
+}
+
+// The largest value of g(t) on [a, b] by Brent's method (Boost.Math), the
+// offset from a as the variable so that its precision, half a double's
+// digits of b - a (a grid step or two: ~1e-11 s), is far below 1e-10 s.
+std::pair<double, double> refined_max(const std::function<double(double)>& g, double a, double b) {
+  const auto r = boost::math::tools::brent_find_minima(
+      [&](double u) { return -g(a + u); }, 0.0, b - a, std::numeric_limits<double>::digits / 2);
+  return {a + r.first, -r.second};
+}
+
+// Sampled local maxima within this of their kind's largest are refined: far
+// more than a value can move between two dense samples (h^2/8 times its
+// second derivative: ~1e-6 m and ~1e-5 of a limit at 2,000 samples per
+// segment), so the refined extremes are the trajectory's true ones.
+constexpr double kRefineTorqueMargin = 1e-3, kRefineClearanceMargin = 1e-4;
+// The exchange method's instants lie on a lattice of this many steps per
+// step of the dense grid: the refined worst instants of different runs (the
+// hybrid shares their rows) then coincide when they are the same to ~1e-6
+// of a segment, and a dip between the snapped and the true instant is of
+// order (1/128 of a grid step)^2, ~1e-10 of what the grid misses.
+constexpr int kInstantLattice = 64;
+
 // A problem is made only of a scenario validate() passed: one that skipped it
 // has no start configuration (Trajectory would read past an empty vector).
 Scenario checked(Scenario s) {
@@ -278,8 +319,15 @@ TrajectoryProblem::TrajectoryProblem(const TrajectoryProblem& base,
       upper_(base.upper_),
       points_(std::move(points)),
       round_(round),
-      limit_scale_(base.limit_scale_) {
+      limit_scale_(base.limit_scale_),
+      exchange_margin_(base.exchange_margin_) {
   charge_to(charge);
+}
+
+void TrajectoryProblem::add_exchange_margin() {
+  if (exchange_margin_) return;
+  scenario_.clearance_margin += kExchangeClearanceMargin;
+  exchange_margin_ = true;
 }
 
 std::unique_ptr<Problem> TrajectoryProblem::tightened() const {
@@ -320,26 +368,73 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x,
   std::vector<std::vector<double>> g(per_sample, std::vector<double>(N));
   const double slack = exact ? std::min(s.torque_tolerance, kExchangeTorqueSlack) : s.torque_tolerance;
   std::vector<ConstraintPoint> found;
+  std::vector<double> ch;
+  // Row r's value at local time t of a segment (continuous time).
+  auto g_at = [&](int segment, int r, double t) {
+    channels_at(s, traj, n, segment, t, ch);
+    return r < n ? ch[r] / limit_scale_ - (1.0 + slack) : s.clearance_tolerance - ch[r];
+  };
+  // The instants of a segment the smooth form constrains already (its
+  // criteria samples and this view's points), as fractions u, sorted.
+  auto constrained = [&](int segment) {
+    std::vector<double> u;
+    for (int j = 0; j < S; ++j) u.push_back(static_cast<double>(j) / (S - 1));
+    for (const ConstraintPoint& pt : points_)
+      if (pt.segment == segment) u.push_back(pt.u);
+    std::sort(u.begin(), u.end());
+    return u;
+  };
+  const double lattice = static_cast<double>(N - 1) * kInstantLattice, step = 0.5 / lattice;
+  auto snap = [&](double u) { return std::clamp(std::round(u * lattice) / lattice, 0.0, 1.0); };
+  auto constrained_near = [&](const std::vector<double>& fixed, double u) {
+    const auto right_of = std::upper_bound(fixed.begin(), fixed.end(), u);
+    return (right_of != fixed.end() && *right_of - u < step) ||
+           (right_of != fixed.begin() && u - *(right_of - 1) < step);
+  };
   auto collect = [&](int segment, int first) {
-    std::vector<std::pair<int, int>> hits;  // (grid index, row)
+    const double h = traj.duration(segment) / (N - 1);
+    const std::vector<double> fixed = constrained(segment);
+    std::vector<double> add;  // fractions u
     for (int r = 0; r < per_sample; ++r) {
       const std::vector<double>& v = g[r];
+      const bool torque = r < n;
       for (int k = first; k < N; ++k) {
-        if (!(v[k] > 0)) continue;
+        if (!(v[k] > (torque ? 0.0 : -kRefineClearanceMargin))) continue;
         const bool left = k == first || v[k] >= v[k - 1];
         const bool right = k + 1 == N || v[k] > v[k + 1];
         if (!left || !right) continue;
-        // A criteria sample is a row of the smooth form already.
-        if ((static_cast<long>(k) * (S - 1)) % (N - 1) == 0) continue;
-        hits.push_back({k, r});
+        if (torque) {
+          // A torque over its limit at a grid sample: that sample (its
+          // limit is met to 1e-5 there, and the grid misses ~1e-7; runs
+          // share such rows).
+          const double u = static_cast<double>(k) / (N - 1);
+          if (!constrained_near(fixed, u)) add.push_back(u);
+          continue;
+        }
+        // A clearance: its true minimum near the sample (between its
+        // neighbours, on the fine lattice), if below the tolerance by more
+        // than kContinuousClearanceSlack, and the midpoints between it and
+        // the constrained instants on either side (the gaps there
+        // quartered), so that a link sliding along an obstacle, its limit
+        // active over an interval, meets it within 1e-9 m in a round or two.
+        double t = h * k, value = v[k];
+        if (k > first && k + 1 < N)
+          std::tie(t, value) =
+              refined_max([&](double tt) { return g_at(segment, r, tt); }, h * (k - 1), h * (k + 1));
+        if (!(value > kContinuousClearanceSlack)) continue;
+        const double u = snap(t / traj.duration(segment));
+        if (constrained_near(fixed, u)) continue;
+        const auto right_of = std::upper_bound(fixed.begin(), fixed.end(), u);
+        const double ur = right_of == fixed.end() ? 1.0 : *right_of;
+        const double ul = right_of == fixed.begin() ? 0.0 : *(right_of - 1);
+        for (double w : {snap(0.5 * (ul + u)), u, snap(0.5 * (u + ur))}) add.push_back(w);
       }
     }
-    std::sort(hits.begin(), hits.end());
-    for (const auto& [k, r] : hits) {
-      const ConstraintPoint pt{segment, static_cast<double>(k) / (N - 1)};
-      if (std::find(points_.begin(), points_.end(), pt) == points_.end() &&
-          std::find(found.begin(), found.end(), pt) == found.end())
-        found.push_back(pt);
+    std::sort(add.begin(), add.end());
+    for (double u : add) {
+      if (!found.empty() && found.back().segment == segment && u - found.back().u < step) continue;
+      if (constrained_near(fixed, u)) continue;
+      found.push_back({segment, u});
     }
   };
   int segment = 0, k = 0;
@@ -369,8 +464,10 @@ std::unique_ptr<Problem> TrajectoryProblem::exchange(const double* x, bool exact
   // The rounds' views are charged to the problem the rounds started from
   // (this problem or a with_rows_of view), which a run observes.
   const Problem& start = round_ == 0 ? static_cast<const Problem&>(*this) : *charged();
-  return std::unique_ptr<Problem>(
+  std::unique_ptr<TrajectoryProblem> view(
       new TrajectoryProblem(*this, std::move(points), round_ + 1, start));
+  view->add_exchange_margin();
+  return view;
 }
 
 std::unique_ptr<Problem> TrajectoryProblem::with_rows_of(const std::vector<const Problem*>& from,
@@ -390,7 +487,8 @@ std::unique_ptr<Problem> TrajectoryProblem::with_rows_of(const std::vector<const
     // The rows of the candidate points at each of `near` (uncounted).
     // (A view of the plain problem with only the candidates: their rows
     // follow the samples' and the reach row.)
-    const TrajectoryProblem probe(*this, points, 0, owner());
+    TrajectoryProblem probe(*this, points, 0, owner());
+    probe.add_exchange_margin();  // the rows as the view made of them has them
     const int first = probe.constraint_layout().size(), per = probe.constraint_layout().per_sample();
     std::vector<double> c(probe.num_constraints());
     std::vector<char> keep(points.size(), 0);
@@ -408,7 +506,10 @@ std::unique_ptr<Problem> TrajectoryProblem::with_rows_of(const std::vector<const
   }
   if (points.empty()) return nullptr;
   points.insert(points.begin(), points_.begin(), points_.end());
-  return std::unique_ptr<Problem>(new TrajectoryProblem(*this, std::move(points), 0, owner()));
+  std::unique_ptr<TrajectoryProblem> view(
+      new TrajectoryProblem(*this, std::move(points), 0, owner()));
+  view->add_exchange_margin();
+  return view;
 }
 
 const char* to_string(ConstraintLayout::Block b) {
@@ -582,7 +683,8 @@ std::vector<double> TrajectoryProblem::time_scaled(const double* x, double alpha
 
 Problem::Retimed TrajectoryProblem::within_limits(const double* x, double max_alpha) const {
   const Verification v = verify(x);
-  if (!v.reachable || !(v.min_clearance >= scenario_.clearance_tolerance)) return {};
+  if (!v.reachable || !(v.min_clearance >= scenario_.clearance_tolerance - kContinuousClearanceSlack))
+    return {};
   if (v.peak_torque_ratio <= 1.0) return {std::vector<double>(x, x + dimension()), 1.0};
   // The smallest slowing that keeps the limits: over beta = 1 / alpha^2 each
   // sample's |g + beta d| / tau_max is convex (g: gravity, d: the dynamic
@@ -631,23 +733,82 @@ Verification TrajectoryProblem::verify(const double* x) const {
     if (!(t > 0) || !std::isfinite(t)) return v;
   const Trajectory<double> traj = make_trajectory(layout_, d);
   v.peak_torque_ratio = 0;
-  with_joints<double>(n, [&](auto N) {
-  for_each_state<N.value>(s.robot, traj, s.verify_samples_per_segment, true, [&](const auto& st) {
+  // Each channel (channels_at, clearance negated: every channel's worst is
+  // its largest) along the grid; a sample that is a local maximum, with its
+  // neighbours, is a candidate for refinement. A segment's first sample is
+  // the previous segment's last: its value on this segment comes from
+  // channels_at (the torque may jump at a via point).
+  const int N = s.verify_samples_per_segment;
+  const int channels = n + n * static_cast<int>(s.obstacles.size());
+  struct Candidate {
+    int segment, k, channel;
+    double value;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<double> prev1(channels, -kInf), prev2(channels, -kInf), cur(channels), at0;
+  int segment = -1, k = 0;
+  auto step = [&](int sg) {  // cur holds sample k of segment sg
+    for (int c = 0; c < channels; ++c) {
+      if (k >= 2 && prev1[c] >= prev2[c] && prev1[c] >= cur[c])
+        candidates.push_back({sg, k - 1, c, prev1[c]});
+      prev2[c] = prev1[c];
+      prev1[c] = cur[c];
+    }
+    ++k;
+  };
+  with_joints<double>(n, [&](auto JN) {
+  for_each_state<JN.value>(s.robot, traj, N, true, [&](const auto& st) {
     ++v.samples;
+    if (st.segment != segment) {
+      segment = st.segment;
+      k = 0;
+      std::fill(prev1.begin(), prev1.end(), -kInf);
+      std::fill(prev2.begin(), prev2.end(), -kInf);
+      if (segment > 0) {
+        channels_at(s, traj, n, segment, 0.0, at0);
+        for (int c = 0; c < channels; ++c) cur[c] = c < n ? at0[c] : -at0[c];
+        step(segment);
+      }
+    }
     for (int i = 0; i < n; ++i) {
       const double r = std::abs(st.tau[i]) / s.robot.torque_limits[i];
+      cur[i] = r;
       if (r > v.peak_torque_ratio || !std::isfinite(r)) {
         v.peak_torque_ratio = r;
         v.peak_joint = i;
       }
     }
-    for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int, int, double d2) {
-      v.min_clearance = std::min(v.min_clearance, std::sqrt(d2) - ob.radius);
+    for_each_link_obstacle(s.obstacles, st.p, n, [&](const Circle& ob, int o, int l, double d2) {
+      const double c = std::sqrt(d2) - ob.radius;
+      cur[n + o * n + l] = -c;
+      v.min_clearance = std::min(v.min_clearance, c);
     });
+    step(segment);
   });
   });
+  // The candidates near their kind's worst, refined between their grid
+  // neighbours.
+  std::vector<double> ch;
+  for (const Candidate& c : candidates) {
+    const bool torque = c.channel < n;
+    const double worst = torque ? v.peak_torque_ratio : -v.min_clearance;
+    if (!std::isfinite(worst) || c.value < worst - (torque ? kRefineTorqueMargin : kRefineClearanceMargin))
+      continue;
+    const double h = traj.duration(c.segment) / (N - 1);
+    const auto [t, value] = refined_max(
+        [&](double tt) {
+          channels_at(s, traj, n, c.segment, tt, ch);
+          return torque ? ch[c.channel] : -ch[c.channel];
+        },
+        h * (c.k - 1), h * (c.k + 1));
+    if (torque && value > v.peak_torque_ratio) {
+      v.peak_torque_ratio = value;
+      v.peak_joint = c.channel;
+    }
+    if (!torque) v.min_clearance = std::min(v.min_clearance, -value);
+  }
   v.feasible = v.peak_torque_ratio <= 1.0 + s.torque_tolerance &&
-               v.min_clearance >= s.clearance_tolerance &&
+               v.min_clearance >= s.clearance_tolerance - kContinuousClearanceSlack &&
                traj.total_duration() <= s.max_time * (1.0 + kDeadlineTolerance);
   return v;
 }

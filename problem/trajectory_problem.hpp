@@ -125,19 +125,21 @@ class TrajectoryProblem final : public Problem {
   ConstraintLayout constraint_layout() const;
   const std::vector<ConstraintPoint>& added_points() const { return points_; }
 
-  // The exchange method (Problem::exchange): the points of the dense
-  // verification grid where x is worst, and a view of this problem with the
-  // smooth form's torque and clearance rows added at them (and at the points
-  // this problem had). exchange_points(x): for every torque row (joint) and
-  // clearance row (obstacle and link), on every segment, each local maximum
-  // along the grid of |tau_i| / tau_i,max or of -clearance that fails the
-  // dense check (|tau_i| / tau_i,max > 1 + torque_tolerance, clearance <
-  // clearance_tolerance) or, `exact`, that exceeds the limit itself
-  // (|tau_i| / tau_i,max > 1 + min(torque_tolerance, kExchangeTorqueSlack):
-  // the dense check's tolerance lets a peak of 1.0009 pass), unless it is a
-  // criteria sample (constrained already) or already added; in grid order,
-  // duplicates merged. exchange() returns null when there is none or after
-  // smooth.exchange_rounds views.
+  // The exchange method (Problem::exchange): the instants where x is worst,
+  // and a view of this problem with the smooth form's torque and clearance
+  // rows added at them (and at the points this problem had), every
+  // clearance row's margin raised by kExchangeClearanceMargin.
+  // exchange_points(x): on every segment, for every torque row (joint) each
+  // local maximum along the dense grid of |tau_i| / tau_i,max that fails the
+  // check (> 1 + torque_tolerance or, `exact`, > 1 + min(torque_tolerance,
+  // kExchangeTorqueSlack): the check's tolerance lets a peak of 1.0009
+  // pass), at that grid sample; for every clearance row (obstacle and link)
+  // each true local minimum (refined between the grid samples) below
+  // clearance_tolerance by more than kContinuousClearanceSlack, on a lattice
+  // of kInstantLattice steps per grid step, with the midpoints between it
+  // and the constrained instants on either side; none at an instant the
+  // smooth form constrains already; in order, duplicates merged. exchange()
+  // returns null when there is none or after smooth.exchange_rounds views.
   std::vector<ConstraintPoint> exchange_points(const double* x, bool exact = false) const;
   std::unique_ptr<Problem> exchange(const double* x, bool exact) const override;
   std::unique_ptr<Problem> with_rows_of(const std::vector<const Problem*>& from,
@@ -234,6 +236,10 @@ class TrajectoryProblem final : public Problem {
   // The factor on the torque limits of exchange_points' test: the product
   // of (1 - margin) of the tightened() views this one descends from.
   double limit_scale_ = 1.0;
+  // Whether kExchangeClearanceMargin is in scenario_.clearance_margin (a
+  // view of the exchange method and every view made from one).
+  bool exchange_margin_ = false;
+  void add_exchange_margin();
 };
 
 }  // namespace armplan

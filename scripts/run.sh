@@ -24,7 +24,7 @@ PACKAGES=(g++ cmake make pkg-config
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox chromium libopenmpi-dev openmpi-bin
   python3-dev pybind11-dev python3-numpy python3-scipy python3-pytest libxsimd-dev
-  liblapack3 libblas3 ccache)
+  liblapack3 libblas3 libboost-dev ccache)
 
 # The sanitizer stage's compiler: clang with its sanitizer and libFuzzer
 # runtimes and its OpenMP.

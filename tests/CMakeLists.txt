@@ -26,7 +26,7 @@ target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_S
 armplan_test(solvers_test armplan::solvers armplan::problem armplan::bench)
 # The suite's references file (an oracle of the hybrid's test).
 target_compile_definitions(solvers_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(exchange_test armplan::solvers armplan::problem)
+armplan_test(exchange_test armplan::solvers armplan::problem NLopt::nlopt)
 armplan_test(pareto_test armplan::app armplan::solvers armplan::problem)
 armplan_test(bench_test armplan::bench armplan::problem)
 target_compile_definitions(bench_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

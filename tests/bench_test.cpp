@@ -438,7 +438,7 @@ TEST(References, CheckedOnLoadImprovedByVerifiedRuns) {
     const auto v = x.get<std::vector<double>>();
     j["references"]["paper/free"]["fitness"] = p.criteria(v.data()).fitness;
   });
-  EXPECT_NE(msg.find("fails the dense-grid verification"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("fails verification (continuous time)"), std::string::npos) << msg;
   // A point outside the search bounds (t1 below its 0.1 s bound), its own
   // fitness stored: rejected, naming the gene.
   const std::string outside = tampered([](nlohmann::json& j) {

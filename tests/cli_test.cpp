@@ -314,7 +314,7 @@ TEST(Cli, ProblemSuite) {
                      dir / "y");
 }
 
-// A result that fails the dense-grid verification: the files are written,
+// A result that fails verification (continuous time): the files are written,
 // the exit status is 4 (README), one line on stderr says why. Torque limits
 // of 0.01 Nm cannot hold the paper's arm against gravity, so no trajectory
 // can pass.

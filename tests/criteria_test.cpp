@@ -112,7 +112,9 @@ TEST(Criteria, ClearanceAndCollision) {
     // along y), crossed by link 1 halfway: collision, f = +inf. Link 1 at
     // angle theta passes the centre at r_c |sin(theta - pi/4)|; on the
     // verification grid (u = j / 1999, theta = pi/2 s(u)) the least of these
-    // minus the radius is the clearance (link 2 stays farther).
+    // is above 0, and in continuous time it is 0 (theta = pi/4): the
+    // clearance is -0.1 exactly (link 2 stays farther). (Brent's method
+    // meets the kink of |sin| to ~1e-10 m.)
     const double rc = 0.42 * std::sqrt(2.0);
     const TrajectoryProblem p(quarter_turn({{0.42, 0.42, 0.1}}));
     const Criteria c = p.criteria(&T);
@@ -122,8 +124,9 @@ TEST(Criteria, ClearanceAndCollision) {
     double closest = INFINITY;
     for (int j = 0; j < 2000; ++j)
       closest = std::min(closest, rc * std::abs(std::sin(kPi / 2 * s_of(j / 1999.0) - kPi / 4)));
+    EXPECT_GT(closest, 1e-4);  // the grid misses the crossing
     const Verification v = p.verify(&T);
-    EXPECT_NEAR(v.min_clearance, closest - 0.1, 1e-12);
+    EXPECT_NEAR(v.min_clearance, -0.1, 1e-9);
     EXPECT_LT(v.min_clearance, -0.09);
     EXPECT_FALSE(v.feasible);
   }

@@ -23,6 +23,8 @@
 #include "problem/suite.hpp"
 #include "problem/trajectory_problem.hpp"
 
+#include <nlopt.hpp>
+
 using namespace armplan;
 
 namespace {
@@ -41,15 +43,46 @@ Scenario coarse(int verify, int rounds) {
   return s;
 }
 
-// The optimum on the criteria samples: ga>ipopt on the scenario whose dense
-// check is the criteria samples themselves (so nothing is added).
+// The optimum on the criteria samples: NLopt's SLSQP on the smooth form
+// (called here, not through a solver of the registry, whose answer would be
+// a verified point), from the GA's answer.
 const std::vector<double>& sampled_optimum() {
   static const std::vector<double> x = [] {
-    const TrajectoryProblem p(coarse(kSamples, 0));
+    // 1e-7 m inside the samples' limit: SLSQP meets its rows to ~1e-10
+    // only, and the point is to be feasible at the criteria samples.
+    Scenario s = coarse(kSamples, 0);
+    s.clearance_margin = 1e-7;
+    validate(s, "test");
+    const TrajectoryProblem p(s);
     RunOptions o;
     o.seed = 1;
-    o.budget = 8000;
-    return run_spec(default_registry(), "ga>ipopt", p, o).x;
+    o.budget = 4000;
+    std::vector<double> y = run_spec(default_registry(), "ga", p, o).x;
+    const int dim = p.dimension(), m = p.num_constraints();
+    nlopt::opt opt(nlopt::LD_SLSQP, dim);
+    opt.set_lower_bounds(p.lower());
+    opt.set_upper_bounds(p.upper());
+    opt.set_min_objective(
+        [](unsigned, const double* x, double* g, void* data) {
+          double f;
+          static_cast<const TrajectoryProblem*>(data)->smooth(x, &f, g, nullptr, nullptr);
+          return f;
+        },
+        const_cast<TrajectoryProblem*>(&p));
+    opt.add_inequality_mconstraint(
+        [](unsigned, double* c, unsigned, const double* x, double* J, void* data) {
+          double f;
+          static_cast<const TrajectoryProblem*>(data)->smooth(x, &f, nullptr, c, J);
+        },
+        const_cast<TrajectoryProblem*>(&p), std::vector<double>(m, 1e-10));
+    opt.set_xtol_rel(1e-12);
+    opt.set_maxeval(3000);
+    double f;
+    try {
+      opt.optimize(y, f);
+    } catch (const nlopt::roundoff_limited&) {
+    }
+    return y;
   }();
   return x;
 }
@@ -93,65 +126,108 @@ Grid scan(const TrajectoryProblem& p, const double* x, double torque_slack) {
   return g;
 }
 
+// Brute force at one instant: each joint's torque and each obstacle and
+// link's distance (centre to link), from the trajectory, inverse dynamics
+// and the geometry above.
+struct Instant {
+  std::vector<double> tau, distance;  // distance[obstacle * n + link]
+};
+Instant at(const TrajectoryProblem& p, const double* x, const ConstraintPoint& pt) {
+  const Scenario& s = p.scenario();
+  const int n = p.layout().joints;
+  const Plan plan = p.plan(x);
+  const double t = plan.trajectory->duration(pt.segment) * pt.u;
+  std::vector<double> q(n), qd(n), qdd(n);
+  Instant out;
+  out.tau.resize(n);
+  plan.trajectory->evaluate(pt.segment, t, q.data(), qd.data(), qdd.data());
+  inverse_dynamics(s.robot, q.data(), qd.data(), qdd.data(), out.tau.data());
+  std::vector<Vec2<double>> ends(n);
+  forward_kinematics(s.robot, q.data(), ends.data());
+  for (const Circle& c : s.obstacles)
+    for (int l = 0; l < n; ++l)
+      out.distance.push_back(distance_to_segment(l == 0 ? Vec2<double>{0, 0} : ends[l - 1], ends[l], c.x, c.y));
+  return out;
+}
+
 }  // namespace
 
-// The points exchange_points(x, exact) adds, against the brute-force scan
-// with the torque threshold 1 + slack; returns how many rows fail.
+// The points exchange_points(x, exact) adds, against brute-force scans
+// with the torque threshold 1 + slack: every torque row's local maximum
+// along the dense grid over its threshold (off the criteria samples), at
+// that grid sample; every clearance row's true local minimum below the
+// tolerance by more than kContinuousClearanceSlack (off the criteria
+// samples), by a scan 20 times finer than the dense grid (within a step of
+// it), with the midpoints between it and the criteria samples on either
+// side; nothing else. Returns how many such maxima and minima there are.
 int check_added_points(const TrajectoryProblem& p, const std::vector<double>& x, bool exact,
                        double slack) {
   const std::vector<ConstraintPoint> pts = p.exchange_points(x.data(), exact);
   EXPECT_FALSE(pts.empty());
-  const Grid g = scan(p, x.data(), slack);
-  const int N = p.scenario().verify_samples_per_segment, S = p.scenario().samples_per_segment;
-  const int rows = static_cast<int>(g.excess[0].size());
-  std::set<std::pair<int, int>> added;
-  for (const ConstraintPoint& c : pts) {
-    const int k = static_cast<int>(std::lround(c.u * (N - 1)));
-    EXPECT_DOUBLE_EQ(c.u, static_cast<double>(k) / (N - 1));
-    added.insert({c.segment, k});
-  }
-  EXPECT_EQ(added.size(), pts.size()) << "no point twice";
-  auto is_sample = [&](int k) { return (static_cast<long>(k) * (S - 1)) % (N - 1) == 0; };
-  // Every added point fails the check in some row there, at a local maximum
-  // of that row along its segment's grid.
-  for (const auto& [seg, k] : added) {
-    bool ok = false;
-    for (size_t i = 0; i < g.k.size(); ++i) {
-      if (g.segment[i] != seg || g.k[i] != k) continue;
-      for (int r = 0; r < rows; ++r) {
+  const int S = p.scenario().samples_per_segment, N = p.scenario().verify_samples_per_segment;
+  const int n = p.layout().joints;
+  auto off_samples = [&](double u, double step) {
+    return std::abs(u - std::round(u * (S - 1)) / (S - 1)) > step;
+  };
+  auto local_maxima = [&](const Grid& g, int first_row, int end_row, double above, int per_segment) {
+    std::vector<std::pair<int, double>> out;  // (segment, u)
+    for (size_t i = 1; i + 1 < g.k.size(); ++i) {
+      if (g.segment[i - 1] != g.segment[i] || g.segment[i + 1] != g.segment[i]) continue;
+      for (int r = first_row; r < end_row; ++r) {
         const double e = g.excess[i][r];
-        const bool left = i == 0 || g.segment[i - 1] != seg || e >= g.excess[i - 1][r];
-        const bool right = i + 1 == g.k.size() || g.segment[i + 1] != seg || e > g.excess[i + 1][r];
-        ok = ok || (e > 0 && left && right);
+        if (!(e >= g.excess[i - 1][r] && e > g.excess[i + 1][r] && e > above)) continue;
+        const double u = static_cast<double>(g.k[i]) / (per_segment - 1);
+        if (off_samples(u, 0.5 / (per_segment - 1))) out.push_back({g.segment[i], u});
       }
     }
-    EXPECT_TRUE(ok) << "segment " << seg << ", grid sample " << k;
-    EXPECT_FALSE(is_sample(k));
+    return out;
+  };
+  const Grid dense = scan(p, x.data(), slack);
+  const std::vector<std::pair<int, double>> torque = local_maxima(dense, 0, n, 0.0, N);
+  Scenario fs = p.scenario();
+  fs.verify_samples_per_segment = 20 * N;
+  validate(fs, "test");
+  const Grid fine = scan(TrajectoryProblem(fs), x.data(), slack);
+  const int F = fs.verify_samples_per_segment;
+  const std::vector<std::pair<int, double>> clearance =
+      local_maxima(fine, n, static_cast<int>(fine.excess[0].size()), kContinuousClearanceSlack, F);
+  const double step = 1.0 / (F - 1);
+  for (const auto& [seg, u] : torque)
+    EXPECT_NE(std::find(pts.begin(), pts.end(), ConstraintPoint{seg, u}), pts.end())
+        << "segment " << seg << ": the torque peak at u = " << u << " is not added";
+  std::vector<const ConstraintPoint*> centres;
+  for (const auto& [seg, u] : clearance) {
+    const auto it = std::find_if(pts.begin(), pts.end(), [&](const ConstraintPoint& c) {
+      return c.segment == seg && std::abs(c.u - u) <= 1.5 * step;
+    });
+    EXPECT_NE(it, pts.end()) << "segment " << seg << ": the clearance minimum at u = " << u
+                             << " is not added";
+    if (it != pts.end()) centres.push_back(&*it);
   }
-  // The worst grid point of every row on every segment that fails the check
-  // (off the criteria samples) is among them.
-  int worst_rows = 0;
-  for (int seg = 0; seg < 2; ++seg)
-    for (int r = 0; r < rows; ++r) {
-      double worst = 0;
-      int at = -1;
-      for (size_t i = 0; i < g.k.size(); ++i)
-        if (g.segment[i] == seg && !is_sample(g.k[i]) && g.excess[i][r] > worst) {
-          worst = g.excess[i][r];
-          at = g.k[i];
-        }
-      if (at < 0) continue;
-      ++worst_rows;
-      EXPECT_TRUE(added.count({seg, at})) << "segment " << seg << ", row " << r << ": worst at grid sample "
-                                          << at << " (excess " << worst << ") not added";
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const ConstraintPoint& c = pts[i];
+    if (i > 0) {
+      EXPECT_TRUE(pts[i - 1].segment < c.segment || pts[i - 1].u < c.u) << "in order, once";
     }
-  EXPECT_GT(worst_rows, 0);
-  std::printf("%s: %zu points added for %d failing rows\n", exact ? "exact" : "dense check",
-              pts.size(), worst_rows);
-  return worst_rows;
+    bool ok = std::find(torque.begin(), torque.end(), std::make_pair(c.segment, c.u)) != torque.end();
+    for (const ConstraintPoint* m : centres) {
+      if (m->segment != c.segment) continue;
+      const double ul = std::floor(m->u * (S - 1)) / (S - 1), ur = std::ceil(m->u * (S - 1)) / (S - 1);
+      // (on the exchange method's lattice: 64 steps per dense-grid step)
+      for (double w : {m->u, 0.5 * (ul + m->u), 0.5 * (m->u + ur)})
+        ok = ok || std::abs(c.u - w) <= 0.5 / (64.0 * (N - 1)) + 1e-15;
+    }
+    EXPECT_TRUE(ok) << "segment " << c.segment << ", u = " << c.u << ": neither a failing extreme nor "
+                    << "a midpoint next to one";
+  }
+  const int found = static_cast<int>(torque.size() + clearance.size());
+  EXPECT_GT(found, 0);
+  std::printf("%s: %zu points added for %zu torque peaks and %zu clearance minima\n",
+              exact ? "exact" : "dense check", pts.size(), torque.size(), clearance.size());
+  return found;
 }
 
-TEST(Exchange, AddedPointsAreTheDenseGridsWorst) {
+TEST(Exchange, AddedPointsAreTheTrueWorstInstantsAndTheirMidpoints) {
   const TrajectoryProblem p(coarse(2000, 10));
   const std::vector<double>& x = sampled_optimum();
   const Verification v = p.verify(x.data());
@@ -183,32 +259,38 @@ TEST(Exchange, ViewRowsAreTheInstantsTorqueAndClearance) {
   const int base = p.num_constraints(), n = p.layout().joints;
   const int per = p.constraint_layout().per_sample();
   ASSERT_EQ(view->num_constraints(), base + static_cast<int>(pts.size()) * per);
-  // Values: the base rows unchanged; the added rows from the brute-force
-  // scan at the same grid samples (no margin: torque ratio^2 - 1 and
-  // 1 - d^2 / r^2).
+  // Values: the base rows' torque unchanged, their clearance with the
+  // view's margin (kExchangeClearanceMargin); the added rows at their
+  // instants, from the trajectory, inverse dynamics and the geometry
+  // written here (torque ratio^2 - 1 and 1 - d^2 / (r + margin)^2).
   double f0, f1;
   std::vector<double> c0(base), c1(view->num_constraints());
   p.smooth(x.data(), &f0, nullptr, c0.data(), nullptr);
   view->smooth(x.data(), &f1, nullptr, c1.data(), nullptr);
   EXPECT_EQ(f0, f1);
-  for (int r = 0; r < base; ++r) EXPECT_EQ(c0[r], c1[r]);
-  const Grid g = scan(p, x.data(), p.scenario().torque_tolerance);
-  const int N = p.scenario().verify_samples_per_segment;
   const Scenario& s = p.scenario();
+  EXPECT_EQ(tv->scenario().clearance_margin, s.clearance_margin + kExchangeClearanceMargin);
+  const ConstraintLayout rows = p.constraint_layout();
+  for (int r = 0; r < base; ++r) {
+    const ConstraintLayout::Row row = rows.describe(r);
+    if (row.block != ConstraintLayout::Block::clearance) {
+      EXPECT_EQ(c0[r], c1[r]) << r;
+      continue;
+    }
+    const double R = s.obstacles[row.obstacle].radius, M = R + kExchangeClearanceMargin;
+    const double d2 = (1 - c0[r]) * R * R;  // the base row's distance
+    EXPECT_NEAR(c1[r], 1 - d2 / (M * M), 1e-12) << r;
+  }
   for (size_t j = 0; j < pts.size(); ++j) {
-    const int k = static_cast<int>(std::lround(pts[j].u * (N - 1)));
-    size_t i = 0;
-    while (!(g.segment[i] == pts[j].segment && g.k[i] == k)) ++i;
+    const Instant in = at(p, x.data(), pts[j]);
     for (int r = 0; r < per; ++r) {
-      const double e = g.excess[i][r];
       double expect;
       if (r < n) {
-        const double ratio = e + 1 + s.torque_tolerance;
+        const double ratio = in.tau[r] / s.robot.torque_limits[r];
         expect = ratio * ratio - 1;
       } else {
-        const double radius = s.obstacles[(r - n) / n].radius;
-        const double d = s.clearance_tolerance - e + radius;
-        expect = 1 - d * d / (radius * radius);
+        const double d = in.distance[r - n], M = s.obstacles[(r - n) / n].radius + kExchangeClearanceMargin;
+        expect = 1 - d * d / (M * M);
       }
       EXPECT_NEAR(c1[base + j * per + r], expect, 1e-9) << "point " << j << ", row " << r;
     }
@@ -524,7 +606,7 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
 // the rounds' slack. Oracle: the plain problem's rows and the brute-force
 // scan. The view: the same objective, fitness, verification and clearance
 // rows; torque rows (ratio / (1 - 3e-5))^2 - 1 at the samples and at the
-// points its rounds add; its exact rounds add the grid's worst point of
+// points its rounds add; its exact rounds add the true worst instant of
 // every torque row off the criteria samples (the plain problem's add none
 // there), and their rows are tightened too; every call is charged to the
 // problem.
@@ -539,6 +621,11 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
       for (const std::vector<double>& row : g.excess) ratio = std::max(ratio, row[j] + 1);
       s.robot.torque_limits[j] *= ratio / (1 - 1e-5);
     }
+    validate(s, "test");
+    // The scan's peaks are within ~1e-7 of the true ones: the limits once
+    // more by verify()'s (continuous-time) peak, which is then 1 - 1e-5.
+    const double peak = TrajectoryProblem(s).verify(x.data()).peak_torque_ratio;
+    for (double& limit : s.robot.torque_limits) limit *= peak / (1 - 1e-5);
     validate(s, "test");
   }
   const TrajectoryProblem q(s);
@@ -574,14 +661,11 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
   EXPECT_EQ(torque_rows, q.criteria_samples() * n);
   // The exact rounds: the plain problem's add only the clearance points (no
   // torque row is over 1 + 1e-5); the view's also every torque row's worst
-  // grid point over (1 - m)(1 + 1e-5), by the brute-force check.
-  const Grid plain = scan(q, x.data(), kExchangeTorqueSlack);
+  // instant over (1 - m)(1 + 1e-5), by the brute-force check.
   for (const ConstraintPoint& c : q.exchange_points(x.data(), true)) {
-    const int k = static_cast<int>(std::lround(c.u * (s.verify_samples_per_segment - 1)));
-    for (size_t i = 0; i < plain.k.size(); ++i) {
-      if (plain.segment[i] != c.segment || plain.k[i] != k) continue;
-      for (int j = 0; j < n; ++j) EXPECT_LT(plain.excess[i][j], 0);
-    }
+    const Instant in = at(q, x.data(), c);
+    for (int j = 0; j < n; ++j)
+      EXPECT_LT(std::abs(in.tau[j]) / s.robot.torque_limits[j], 1 + kExchangeTorqueSlack);
   }
   const int plain_rows = check_added_points(q, x, true, kExchangeTorqueSlack);
   const int tight_rows = check_added_points(*tq, x, true, (1 - m) * (1 + kExchangeTorqueSlack) - 1);
@@ -597,14 +681,11 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
   const std::vector<ConstraintPoint>& pts = tr->added_points();
   std::vector<double> c2(round->num_constraints());
   round->smooth(x.data(), &f1, nullptr, c2.data(), nullptr);
-  const Grid g = scan(q, x.data(), 0);
-  const int N = s.verify_samples_per_segment, per = q.constraint_layout().per_sample();
+  const int per = q.constraint_layout().per_sample();
   for (size_t j = 0; j < pts.size(); ++j) {
-    const int k = static_cast<int>(std::lround(pts[j].u * (N - 1)));
-    size_t i = 0;
-    while (!(g.segment[i] == pts[j].segment && g.k[i] == k)) ++i;
+    const Instant in = at(q, x.data(), pts[j]);
     for (int r = 0; r < n; ++r) {
-      const double ratio = (g.excess[i][r] + 1) / (1 - m);
+      const double ratio = in.tau[r] / ((1 - m) * s.robot.torque_limits[r]);
       EXPECT_NEAR(c2[rows + j * per + r], ratio * ratio - 1, 1e-9) << "point " << j << ", joint " << r;
     }
   }
@@ -723,4 +804,57 @@ TEST(PinnedGenes, CollapsedStartIsTheStartPostureAndTheViewIsTheProblemCountedOn
   EXPECT_THROW(PinnedGenes(p, {{9, 0.0}}), std::invalid_argument);
   EXPECT_THROW(PinnedGenes(p, {{0, 0.0}, {0, 0.1}}), std::invalid_argument);
   EXPECT_THROW(PinnedGenes(p, {{7, 0.05}}), std::invalid_argument);  // t1 below 0.1
+}
+
+// Verification in continuous time: every answer reported feasible (the
+// hybrid's on paper-obstacle, whose answers touch the obstacle; ga>ipopt's
+// on both paper scenarios and on a sample of suite instances with
+// obstacles) keeps clearance >= -1e-9 m and |tau_i| / tau_i,max <= 1 + the
+// torque tolerance at every instant, by the brute-force scan above on a
+// grid 100 times finer than the dense one (200,000 samples per segment, the
+// clearance by the geometry written here); and verify()'s extremes, refined
+// between its samples, are the fine scan's to 1e-9.
+TEST(Continuous, NoAnswerReportedFeasibleDipsBetweenTheSamples) {
+  struct Case {
+    Scenario scenario;
+    const char* solver;
+    long budget;
+  };
+  const std::vector<Case> cases = {{*builtin_scenario("paper-obstacle"), "hybrid", 19000},
+                                   {*builtin_scenario("paper-obstacle"), "ga>ipopt", 4000},
+                                   {*builtin_scenario("paper-free"), "ga>ipopt", 4000},
+                                   {suite_instance("obstacles/k1/1"), "ga>ipopt", 4000},
+                                   {suite_instance("obstacles/k2/3"), "ga>ipopt", 4000},
+                                   {suite_instance("via/m1-obstacle/1"), "ga>ipopt", 4000}};
+  int feasible = 0;
+  for (const Case& c : cases) {
+    const TrajectoryProblem p(c.scenario);
+    RunOptions o;
+    o.seed = 1;
+    o.threads = 1;
+    o.budget = c.budget;
+    const std::vector<double> x = run_spec(default_registry(), c.solver, p, o).x;
+    const Verification v = p.verify(x.data());
+    if (!v.feasible) continue;
+    ++feasible;
+    Scenario fine = c.scenario;
+    fine.verify_samples_per_segment = 100 * c.scenario.verify_samples_per_segment;
+    validate(fine, "test");
+    const TrajectoryProblem q(fine);
+    const int n = q.layout().joints;
+    double peak = -INFINITY, clearance = INFINITY;
+    for (const std::vector<double>& row : scan(q, x.data(), 0).excess) {
+      for (int j = 0; j < n; ++j) peak = std::max(peak, 1 + row[j]);
+      for (size_t r = n; r < row.size(); ++r)
+        clearance = std::min(clearance, c.scenario.clearance_tolerance - row[r]);
+    }
+    const std::string what = c.scenario.name + " " + c.solver;
+    EXPECT_LE(peak, 1 + c.scenario.torque_tolerance) << what;
+    if (!c.scenario.obstacles.empty()) {
+      EXPECT_GE(clearance, -1e-9) << what;
+      EXPECT_NEAR(v.min_clearance, clearance, 1e-9) << what;
+    }
+    EXPECT_NEAR(v.peak_torque_ratio, peak, 1e-9) << what;
+  }
+  EXPECT_GE(feasible, 5);
 }

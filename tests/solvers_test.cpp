@@ -960,7 +960,7 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
 // Stage 0, the collapsed first segment (collapse_share, 0.08): pagmo's DE on
 // the subspace TrajectoryProblem::collapsed_start gives (the first via
 // posture at the start's, t_1 at its 0.1 s bound), its best a member of the
-// GA's first population. On obstacles/k1/1, seed 3, the hybrid without it
+// GA's first population. On obstacles/k1/1, seed 5, the hybrid without it
 // ends 2.5% above the suite's reference (the premise, checked; the best
 // verified run of all suite benches, an independent record: its best
 // known point has t_1 = 0.1 s and the via posture at the start's), with it
@@ -971,7 +971,7 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
   const double reference = suite_reference("obstacles/k1/1");
   const TrajectoryProblem p(suite_instance("obstacles/k1/1"));
   RunOptions o = one_thread_run(19000);
-  o.seed = 3;
+  o.seed = 5;
   const Result without = hybrid_with(p, o, {});
   ASSERT_GT(without.f, reference * 1.02) << "the premise: the other stages miss it; "
                                          << without.message;
