@@ -196,11 +196,11 @@ int check_added_points(const TrajectoryProblem& p, const std::vector<double>& x,
     EXPECT_NE(std::find(pts.begin(), pts.end(), ConstraintPoint{seg, u}), pts.end())
         << "segment " << seg << ": the torque peak at u = " << u << " is not added";
   std::vector<const ConstraintPoint*> centres;
-  for (const auto& [seg, u] : clearance) {
+  for (const std::pair<int, double>& m : clearance) {
     const auto it = std::find_if(pts.begin(), pts.end(), [&](const ConstraintPoint& c) {
-      return c.segment == seg && std::abs(c.u - u) <= 1.5 * step;
+      return c.segment == m.first && std::abs(c.u - m.second) <= 1.5 * step;
     });
-    EXPECT_NE(it, pts.end()) << "segment " << seg << ": the clearance minimum at u = " << u
+    EXPECT_NE(it, pts.end()) << "segment " << m.first << ": the clearance minimum at u = " << m.second
                              << " is not added";
     if (it != pts.end()) centres.push_back(&*it);
   }
