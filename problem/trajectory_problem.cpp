@@ -369,10 +369,10 @@ std::vector<ConstraintPoint> TrajectoryProblem::exchange_points(const double* x,
   const double slack = exact ? std::min(s.torque_tolerance, kExchangeTorqueSlack) : s.torque_tolerance;
   std::vector<ConstraintPoint> found;
   std::vector<double> ch;
-  // Row r's value at local time t of a segment (continuous time).
+  // Clearance row r's value at local time t of a segment (continuous time).
   auto g_at = [&](int segment, int r, double t) {
     channels_at(s, traj, n, segment, t, ch);
-    return r < n ? ch[r] / limit_scale_ - (1.0 + slack) : s.clearance_tolerance - ch[r];
+    return s.clearance_tolerance - ch[r];
   };
   // The instants of a segment the smooth form constrains already (its
   // criteria samples and this view's points), as fractions u, sorted.
