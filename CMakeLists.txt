@@ -24,7 +24,7 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(Ceres REQUIRED)  # problem/ needs its header-only Jet in any case
+find_package(Ceres REQUIRED)  # the model needs its header-only Jet in any case
 
 # The solver backends are optional: each is ON when its library is found
 # (set it OFF to build without it; ON without the library is an error). The
@@ -48,7 +48,7 @@ endforeach()
 # Reproducible runs: with ATLAS's LAPACK and BLAS (the liblapack.so.3 and
 # libblas.so.3 alternatives where libatlas3-base is installed: libceres3
 # depends on it), Ipopt's polish went two ways from the same seed, the
-# callbacks' values identical until Ipopt's step differed (bench/README.md,
+# callbacks' values identical until Ipopt's step differed (benchmarks/README.md,
 # "Reproducibility"). With this ON, every program that links Ipopt
 # (armplan, the tests, the Python module, a program built on the installed
 # package) needs Debian's reference LAPACK and BLAS (liblapack3, libblas3)
@@ -101,18 +101,15 @@ if(Python_FOUND)
 endif()
 option(ARMPLAN_WITH_PYTHON "The Python module armplan (pybind11)" ${pybind11_FOUND})
 
-# problem/ uses Ceres' header-only Jet type (ceres/jet.h) as its autodiff
-# scalar and declares the include path in problem/CMakeLists.txt; Ceres'
-# library is linked only by adapters/ceres.
-
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
-add_subdirectory(problem)
-add_subdirectory(ga)
-add_subdirectory(optimizers)
-add_subdirectory(adapters)
-add_subdirectory(bench)
-add_subdirectory(app)
+add_subdirectory(src)
+if(ARMPLAN_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(benchmarks)
+  endif()
+endif()
 if(ARMPLAN_WITH_PYTHON)
   add_subdirectory(python)
 endif()

@@ -1,28 +1,27 @@
-# `cmake --install build --prefix P`: the headers (P/include/armplan/...), the
-# static libraries, the armplan command, the scenarios and suites, and
-# armplanConfig.cmake with namespaced targets, so that another project's
-# `find_package(armplan)` gets armplan::problem, armplan::problem_io,
-# armplan::optimizers, armplan::ga, armplan::solvers, armplan::bench and
-# armplan::app (examples/custom-solver does). The libraries are static: the
-# config finds their dependencies again (cmake/armplanConfig.cmake.in).
+# `cmake --install build --prefix P`: the public headers (P/include/armplan/,
+# the umbrella <armplan/armplan.hpp>), the static libraries, the armplan
+# command, the scenarios and suites, and armplanConfig.cmake, so that another
+# project's `find_package(armplan)` gets armplan::armplan (everything) beside
+# the per-folder targets (armplan::core, ::trajectory, ::solvers, ::bench,
+# ::runner, ...; examples/custom-solver uses armplan::armplan). The libraries
+# are static: the config finds their dependencies again
+# (cmake/armplanConfig.cmake.in). Internal headers (src/) are not installed.
 include(CMakePackageConfigHelpers)
 
-set(ARMPLAN_EXPORTED armplan_problem armplan_problem_io armplan_optimizers armplan_ga
-  armplan_solvers armplan_bench armplan_app ${ARMPLAN_BACKEND_TARGETS})
+set(ARMPLAN_EXPORTED armplan_util armplan_core armplan_model armplan_trajectory armplan_suite
+  armplan_io armplan_optimizers armplan_ga armplan_solvers ${ARMPLAN_BACKEND_TARGETS}
+  armplan_bench armplan_runner armplan_solution armplan_umbrella)
 foreach(t IN LISTS ARMPLAN_EXPORTED)
   string(REPLACE "armplan_" "" short ${t})
-  set_target_properties(${t} PROPERTIES EXPORT_NAME ${short} OUTPUT_NAME ${t})
+  set_target_properties(${t} PROPERTIES EXPORT_NAME ${short})
 endforeach()
+set_target_properties(armplan_umbrella PROPERTIES EXPORT_NAME armplan)
 
 install(TARGETS ${ARMPLAN_EXPORTED} EXPORT armplanTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armplan)
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS armplan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir problem optimizers ga adapters bench app)
-  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armplan/${dir}
-    FILES_MATCHING PATTERN "*.hpp" PATTERN "micro" EXCLUDE)
-endforeach()
+install(DIRECTORY include/armplan DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY scenarios suites DESTINATION ${CMAKE_INSTALL_DATADIR}/armplan)
 
 set(ARMPLAN_CONFIG_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/armplan)

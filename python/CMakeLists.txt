@@ -6,8 +6,8 @@
 pybind11_add_module(armplan_py NO_EXTRAS module.cpp)
 set_target_properties(armplan_py PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armplan)
-target_link_libraries(armplan_py PRIVATE armplan::app armplan::bench armplan::solvers
-  armplan::problem_io)
+target_include_directories(armplan_py PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(armplan_py PRIVATE armplan::armplan armplan::util)
 # The reference LAPACK and BLAS the module should load
 # (ARMPLAN_REFERENCE_BLAS_LAPACK): the package warns at import when another
 # one is loaded (__init__.py).

@@ -23,15 +23,16 @@
 #include <sstream>
 #include <utility>
 
-#include "adapters/solvers.hpp"
-#include "app/report.hpp"
-#include "bench/bench.hpp"
-#include "optimizers/chain.hpp"
+#include "armplan/solvers/solvers.hpp"
+#include "armplan/solution/solution.hpp"
+#include "armplan/bench/bench.hpp"
+#include "armplan/runner/runner.hpp"
+#include "armplan/optimizers/chain.hpp"
 #include "optimizers/parallel.hpp"
-#include "problem/evaluation_log.hpp"
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/core/evaluation_log.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 namespace py = pybind11;
 using namespace armplan;
@@ -213,7 +214,7 @@ class PyProblem {
     return d;
   }
 
-  // The evaluation log (problem/evaluation_log.hpp) over calls the caller
+  // The evaluation log (include/armplan/core/evaluation_log.hpp) over calls the caller
   // makes between start_log() and stop_log().
   void start_log() {
     if (log_) throw std::runtime_error("start_log: a log is already running on this Problem");

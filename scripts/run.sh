@@ -72,7 +72,7 @@ case "${1:-}" in
     ;;
   tsan)
     install "${ASAN_PACKAGES[@]}"
-    # The GA's parallel evaluation is a pool of std::threads (problem/workers.cpp):
+    # The GA's parallel evaluation is a pool of std::threads (src/util/workers.cpp):
     # TSan sees all of its synchronization (with OpenMP it needed libomp's
     # Archer, and with GCC's libgomp every barrier was invisible to it).
     # tests/tsan.supp would hold a false positive with its reason (none now).

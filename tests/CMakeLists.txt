@@ -2,42 +2,47 @@ include(GoogleTest)
 
 function(armplan_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main)
+  # Tests see the internal headers (src/) too, and Ceres' Jet.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} SYSTEM PRIVATE ${ARMPLAN_CERES_INCLUDES})
+  target_link_libraries(${name} PRIVATE ${ARGN} armplan::io armplan::suite armplan::util Eigen3::Eigen
+    GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-armplan_test(trajectory_test armplan::problem Eigen3::Eigen)
-armplan_test(kinematics_test armplan::problem)
-armplan_test(dynamics_test armplan::problem Eigen3::Eigen)
-armplan_test(criteria_test armplan::problem armplan::problem_io)
-armplan_test(gradient_test armplan::problem armplan::problem_io)
-armplan_test(workers_test armplan::problem armplan::problem_io)
-armplan_test(simd_test armplan::problem armplan::problem_io)
+armplan_test(trajectory_test armplan::trajectory Eigen3::Eigen)
+armplan_test(kinematics_test armplan::trajectory)
+armplan_test(dynamics_test armplan::trajectory Eigen3::Eigen)
+armplan_test(criteria_test armplan::trajectory armplan::io armplan::suite)
+armplan_test(gradient_test armplan::trajectory armplan::io armplan::suite)
+armplan_test(workers_test armplan::trajectory armplan::io armplan::suite)
+armplan_test(simd_test armplan::trajectory armplan::io armplan::suite)
 target_compile_definitions(simd_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(gradient_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(scenario_test armplan::problem armplan::problem_io)
-armplan_test(ga_test armplan::solvers armplan::problem)
-armplan_test(cli_test armplan::problem armplan::problem_io)
+armplan_test(scenario_test armplan::trajectory armplan::io armplan::suite)
+armplan_test(ga_test armplan::solvers armplan::trajectory)
+armplan_test(cli_test armplan::trajectory armplan::io armplan::suite)
 target_compile_definitions(cli_test PRIVATE
   ARMPLAN_EXE="$<TARGET_FILE:armplan>"
   ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test armplan)
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(solvers_test armplan::solvers armplan::problem armplan::bench)
+armplan_test(solvers_test armplan::solvers armplan::trajectory armplan::bench)
 # The suite's references file (an oracle of the hybrid's test).
 target_compile_definitions(solvers_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(exchange_test armplan::solvers armplan::problem NLopt::nlopt)
-armplan_test(pareto_test armplan::app armplan::solvers armplan::problem)
-armplan_test(bench_test armplan::bench armplan::problem)
+armplan_test(exchange_test armplan::solvers armplan::trajectory NLopt::nlopt)
+armplan_test(pareto_test armplan::app armplan::solvers armplan::trajectory)
+armplan_test(bench_test armplan::runner armplan::bench armplan::trajectory)
 target_compile_definitions(bench_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMPLAN_EXE="$<TARGET_FILE:armplan>")
 add_dependencies(bench_test armplan)
-armplan_test(plot_test armplan::app armplan::bench armplan::problem)
+armplan_test(plot_test armplan::runner armplan::app armplan::bench armplan::trajectory)
 target_compile_definitions(plot_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(suite_test armplan::problem armplan::problem_io)
+armplan_test(suite_test armplan::trajectory armplan::io armplan::suite)
 target_compile_definitions(suite_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(stats_test armplan::bench)
-armplan_test(report_test armplan::app armplan::bench armplan::problem)
+armplan_test(report_test armplan::runner armplan::app armplan::bench armplan::trajectory)
 target_compile_definitions(report_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(ARMPLAN_WITH_MPI AND MPIEXEC_EXECUTABLE)
   # mpirun against the serial bench; needs mpirun (openmpi-bin).
@@ -52,10 +57,12 @@ add_subdirectory(fuzz)
 # The SIMD objects share no function with vector instructions with the
 # rest of armplan (tests/simd_symbols.sh says why).
 add_test(NAME Simd.NoVectorCodeSharedWithBaseline
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simd_symbols.sh $<TARGET_FILE:armplan_problem>
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/simd_symbols.sh $<TARGET_FILE:armplan_trajectory>
+          $<TARGET_FILE:armplan_util> $<TARGET_FILE:armplan_core> $<TARGET_FILE:armplan_model>
+          $<TARGET_FILE:armplan_suite> $<TARGET_FILE:armplan_io>
           $<TARGET_FILE:armplan_optimizers> $<TARGET_FILE:armplan_ga> $<TARGET_FILE:armplan_solvers>
-          $<TARGET_FILE:armplan_bench> $<TARGET_FILE:armplan_app> $<TARGET_FILE:armplan_problem_io>
-          $<TARGET_FILE:armplan_ipopt> $<TARGET_FILE:armplan_nlopt> $<TARGET_FILE:armplan_ceres>
+          $<TARGET_FILE:armplan_bench> $<TARGET_FILE:armplan_runner> $<TARGET_FILE:armplan_solution>
+          $<TARGET_FILE:armplan_app> $<TARGET_FILE:armplan_ipopt> $<TARGET_FILE:armplan_nlopt> $<TARGET_FILE:armplan_ceres>
           $<TARGET_FILE:armplan_pagmo>)
 
 # The C++ package: cmake --install into a temporary prefix, then

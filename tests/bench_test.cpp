@@ -24,16 +24,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "bench/bench.hpp"
-#include "bench/ioh.hpp"
-#include "bench/references.hpp"
-#include "bench/tables.hpp"
+#include "armplan/bench/bench.hpp"
+#include "armplan/runner/runner.hpp"
+#include "armplan/bench/ioh.hpp"
+#include "armplan/bench/references.hpp"
+#include "armplan/bench/tables.hpp"
 #include "bench/writers.hpp"
-#include "problem/input_error.hpp"
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
-#include "problem/scenario.hpp"
+#include "armplan/core/input_error.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
+#include "armplan/trajectory/scenario.hpp"
 
 using namespace armplan;
 using namespace armplan::bench;

@@ -3,8 +3,8 @@
 // line, a non-zero exit and no output files.
 #include <gtest/gtest.h>
 
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/scenario.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/trajectory/scenario.hpp"
 
 #include "test_util.hpp"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "problem/trajectory_problem.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 constexpr double kPi = std::numbers::pi;

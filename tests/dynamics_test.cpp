@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "problem/robot.hpp"
+#include "armplan/model/robot.hpp"
 
 using namespace armplan;
 using Eigen::Matrix3d;

@@ -14,14 +14,14 @@
 #include <set>
 #include <tuple>
 
-#include "adapters/solvers.hpp"
-#include "optimizers/chain.hpp"
-#include "problem/evaluation_log.hpp"
-#include "problem/pinned_genes.hpp"
-#include "problem/rng.hpp"
-#include "problem/robot.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/solvers/solvers.hpp"
+#include "armplan/optimizers/chain.hpp"
+#include "armplan/core/evaluation_log.hpp"
+#include "core/pinned_genes.hpp"
+#include "util/rng.hpp"
+#include "armplan/model/robot.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 #include <nlopt.hpp>
 

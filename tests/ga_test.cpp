@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "adapters/solvers.hpp"
-#include "ga/ga.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/solvers/solvers.hpp"
+#include "armplan/ga/ga.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 

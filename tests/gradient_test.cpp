@@ -9,10 +9,10 @@
 
 #include <algorithm>
 
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/robot.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/model/robot.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 

@@ -6,8 +6,8 @@
 #include <numbers>
 #include <random>
 
-#include "problem/robot.hpp"
-#include "problem/scenario.hpp"
+#include "armplan/model/robot.hpp"
+#include "armplan/trajectory/scenario.hpp"
 
 using namespace armplan;
 constexpr double kPi = std::numbers::pi;

@@ -1,4 +1,4 @@
-// armplan pareto (app/pareto.hpp): the 2-D hypervolume and the
+// armplan pareto (src/app/pareto.hpp): the 2-D hypervolume and the
 // non-dominated filter against hand-computed cases; the front of paper-free:
 // every point re-verified here on the dense grid (and within its deadline),
 // pairwise non-dominated, not dominated by NSGA-II's or MOEA/D's points
@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "app/pareto.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 

@@ -17,8 +17,9 @@
 #include <sstream>
 
 #include "app/plot.hpp"
-#include "bench/bench.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/bench/bench.hpp"
+#include "armplan/runner/runner.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 namespace fs = std::filesystem;

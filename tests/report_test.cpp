@@ -14,9 +14,10 @@
 #include <string>
 
 #include "app/html_report.hpp"
-#include "bench/bench.hpp"
-#include "bench/references.hpp"
-#include "problem/input_error.hpp"
+#include "armplan/bench/bench.hpp"
+#include "armplan/runner/runner.hpp"
+#include "armplan/bench/references.hpp"
+#include "armplan/core/input_error.hpp"
 #include "test_util.hpp"
 
 namespace fs = std::filesystem;

@@ -10,8 +10,8 @@
 #include <numbers>
 #include <random>
 
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 
@@ -141,7 +141,7 @@ TEST(Scenario, Errors) {
   expect_error("", {"empty"});
 }
 
-// The limits of problem/scenario.hpp (docs/formulation.md, "Limits"): a
+// The limits of include/armplan/trajectory/scenario.hpp (docs/formulation.md, "Limits"): a
 // value past one is an error naming the field, the range and the value, at
 // load, before any run; so is a key given twice or a key that is not a
 // string. The values here are each just past its limit, or the edge cases

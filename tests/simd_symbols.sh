@@ -8,8 +8,8 @@
 # one of them defines and any other object of the
 # given archives (the other SIMD file too) defines, its copy must contain no VEX or
 # EVEX instruction (a register %ymm/%zmm/%k, or a mnemonic starting with v).
-# A symbol of the SIMD files alone is theirs (problem/simd_fitness_impl.hpp
-# and problem/smooth_tangents_impl.hpp put their kernels, and xsimd, in
+# A symbol of the SIMD files alone is theirs (src/trajectory/simd_fitness_impl.hpp
+# and src/trajectory/smooth_tangents_impl.hpp put their kernels, and xsimd, in
 # namespaces of their own).
 # usage: simd_symbols.sh ARCHIVE...   (the first holds the SIMD objects)
 set -euo pipefail

@@ -1,11 +1,11 @@
-// The SIMD fitness kernels (problem/simd_fitness.hpp) against the scalar
+// The SIMD fitness kernels (src/trajectory/simd_fitness.hpp) against the scalar
 // criteria (the oracle: TrajectoryProblem::criteria, point by point) on
 // random chromosomes of every shipped scenario and of one instance of every
 // (family, parameter) of the suite: the same fitness to 1e-12 relative, the
 // same infinities and the same feasibility; for each kernel the CPU has, with
 // full and partial lanes; and fitness_batch's simd kernel counted and logged
 // as the exact one.
-#include "problem/simd_fitness.hpp"
+#include "trajectory/simd_fitness.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,9 +13,9 @@
 #include <random>
 #include <vector>
 
-#include "problem/evaluation_log.hpp"
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/core/evaluation_log.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 

@@ -11,16 +11,16 @@
 #include <tuple>
 
 #include "optimizers/smooth_tools.hpp"
-#include "problem/clock.hpp"
-#include "problem/evaluation_log.hpp"
+#include "util/clock.hpp"
+#include "armplan/core/evaluation_log.hpp"
 
-#include "adapters/solvers.hpp"
-#include "bench/references.hpp"
-#include "optimizers/chain.hpp"
+#include "armplan/solvers/solvers.hpp"
+#include "armplan/bench/references.hpp"
+#include "armplan/optimizers/chain.hpp"
 #include "optimizers/hybrid.hpp"
-#include "problem/pinned_genes.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "core/pinned_genes.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 
@@ -476,7 +476,7 @@ static RunOptions polish_of_ga(const Problem& p, std::uint64_t seed) {
   return polish;
 }
 
-// paper-obstacle as these Hessians were measured on (bench/README.md): the
+// paper-obstacle as these Hessians were measured on (benchmarks/README.md): the
 // smooth form with its former 5 mm clearance margin and no exchange method,
 // so that one Ipopt solve is the whole run (the exchange rounds' own tests:
 // tests/exchange_test.cpp).
@@ -593,7 +593,7 @@ TEST(Chain, GaThenIpoptBeatsGaAndPaper) {
   }
 }
 
-// The hybrid (optimizers/hybrid.hpp) reaches the best known basin of
+// The hybrid (src/optimizers/hybrid.hpp) reaches the best known basin of
 // paper-free on a seed where ga>ipopt stops in the second one (+1.75%): the
 // oracle is the independent reference, 11.813 (a long
 // differential-evolution run of an independent model of the problem),
@@ -835,7 +835,7 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
 // system's alternatives here) the polish took 264 iterations in some runs
 // and 277 in others, in one process as in separate ones; with the reference
 // ones (ARMPLAN_REFERENCE_BLAS_LAPACK, top-level CMakeLists.txt) every run is the
-// same; built with it OFF this test failed in 2 of 2 runs (bench/README.md,
+// same; built with it OFF this test failed in 2 of 2 runs (benchmarks/README.md,
 // "Reproducibility"). The oracle is the first run.
 TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
   const TrajectoryProblem p(suite_instance("arms/n3/5"));
@@ -1177,7 +1177,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
 // limit is the run's if its fitness is at most `fallback_within` (1%) higher.
 // The case built here: payload/x2/1, seed 1, budget 4,000, with step 7 off
 // (tighten=0) stands for a step 7 that found no budget left (payload/x2/3
-// seed 4 of the suite bench at 19,000, bench/README.md): the answer is over
+// seed 4 of the suite bench at 19,000, benchmarks/README.md): the answer is over
 // a limit and no slowing keeps it (the premise, checked with
 // fallback_within=0), and the best answer within the limits among the
 // stages' and the SLSQP niches' (by this test's own scan) is far higher.

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "bench/stats.hpp"
+#include "armplan/bench/stats.hpp"
 
 using namespace armplan::bench;
 

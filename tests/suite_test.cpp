@@ -11,10 +11,10 @@
 #include <map>
 #include <numbers>
 
-#include "problem/io/scenario_yaml.hpp"
-#include "problem/robot.hpp"
-#include "problem/suite.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/io/scenario_yaml.hpp"
+#include "armplan/model/robot.hpp"
+#include "armplan/suite/suite.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 #include "test_util.hpp"
 
 using namespace armplan;

@@ -5,7 +5,7 @@
 #include <Eigen/Dense>
 #include <random>
 
-#include "problem/trajectory.hpp"
+#include "armplan/trajectory/trajectory.hpp"
 
 using namespace armplan;
 

@@ -1,9 +1,9 @@
-// problem/workers.hpp: parallel_for runs every index once on any number of
+// src/util/workers.hpp: parallel_for runs every index once on any number of
 // threads (oracle: the index set and a closed-form sum), keeps the first
 // exception and still runs the rest, serves two callers at once with a pool
 // each, and gives Problem::fitness_batch the same values for any thread count
 // as one-at-a-time fitness calls.
-#include "problem/workers.hpp"
+#include "util/workers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "problem/trajectory_problem.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
 

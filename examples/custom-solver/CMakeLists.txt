@@ -12,4 +12,4 @@ find_package(armplan 0.1 REQUIRED)
 message(STATUS "armplan ${armplan_VERSION}, backends: ${armplan_BACKENDS}")
 
 add_executable(custom_solver one_plus_one_es.cpp)
-target_link_libraries(custom_solver PRIVATE armplan::solvers armplan::bench)
+target_link_libraries(custom_solver PRIVATE armplan::armplan)

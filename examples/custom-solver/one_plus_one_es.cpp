@@ -13,8 +13,7 @@
 #include <iostream>
 #include <random>
 
-#include "adapters/solvers.hpp"
-#include "bench/bench.hpp"
+#include <armplan/armplan.hpp>
 
 namespace {
 

@@ -8,9 +8,9 @@
 #include <cstdint>
 #include <string>
 
-#include "bench/bench.hpp"
-#include "bench/references.hpp"
-#include "problem/input_error.hpp"
+#include "armplan/bench/bench.hpp"
+#include "armplan/bench/references.hpp"
+#include "armplan/core/input_error.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

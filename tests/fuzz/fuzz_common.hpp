@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "problem/scenario.hpp"
-#include "problem/trajectory_problem.hpp"
+#include "armplan/trajectory/scenario.hpp"
+#include "armplan/trajectory/trajectory_problem.hpp"
 
 namespace armplan::fuzz {
 

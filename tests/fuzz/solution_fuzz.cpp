@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "app/report.hpp"
-#include "problem/input_error.hpp"
+#include "armplan/solution/solution.hpp"
+#include "armplan/core/input_error.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,16 +1,27 @@
 #!/usr/bin/env bash
 # The C++ package as a user gets it: `cmake --install` into a temporary
-# prefix, examples/custom-solver configured against it with find_package,
-# built, and run; then its bench is checked: the new solver's runs are there,
+# prefix, which is then moved (the package is relocatable); the public
+# headers installed are exactly include/armplan/ of the source tree (no
+# internal header); examples/custom-solver, which includes only
+# <armplan/armplan.hpp>, configured against it with find_package, built, and
+# run; then its bench is checked: the new solver's runs are there,
 # verified, and counted exactly (the (1+1)-ES with restarts stops at its
 # budget: 16,200 penalized-fitness calls in each run), and `armplan list` of
 # the installed command works.
 # Usage: custom_solver.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
-build=$1 src=$2
+build=$1 src=$(realpath "$2")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cmake --install "$build" --prefix "$work/prefix" >/dev/null
+cmake --install "$build" --prefix "$work/installed" >/dev/null
+mv "$work/installed" "$work/prefix"
+diff <(cd "$src/include" && find . -type f | sort) <(cd "$work/prefix/include" && find . -type f | sort) ||
+  { echo "the installed headers are not include/ of the source tree"; exit 1; }
+if grep -rn "$work/installed\|$src" "$work/prefix/lib/cmake/armplan"; then
+  echo "the package names the install or source folder"; exit 1
+fi
+grep -h '#include' "$src/examples/custom-solver/"*.cpp | grep -v '^#include <[a-z]*>$' |
+  grep -qvx '#include <armplan/armplan.hpp>' && { echo "the example includes more than <armplan/armplan.hpp>"; exit 1; }
 test -f "$work/prefix/lib/cmake/armplan/armplanConfig.cmake"
 "$work/prefix/bin/armplan" list >"$work/list.txt"
 grep -q "^  ga " "$work/list.txt"

@@ -1,0 +1,15 @@
+# One target per solver backend; armplan::solvers is the registry of them all.
+# Each backend is optional (ARMPLAN_WITH_*, top-level CMakeLists.txt); their headers are internal.
+armplan_library(solvers solvers.cpp)
+target_link_libraries(armplan_solvers PUBLIC armplan::optimizers armplan::ga PRIVATE armplan::util)
+set(ARMPLAN_BACKEND_TARGETS)
+foreach(b nlopt ipopt ceres pagmo)
+  string(TOUPPER ${b} B)
+  if(ARMPLAN_WITH_${B})
+    add_subdirectory(${b})
+    target_link_libraries(armplan_solvers PRIVATE armplan::${b})
+    target_compile_definitions(armplan_solvers PRIVATE ARMPLAN_WITH_${B}=1)
+    list(APPEND ARMPLAN_BACKEND_TARGETS armplan_${b})
+  endif()
+endforeach()
+set(ARMPLAN_BACKEND_TARGETS ${ARMPLAN_BACKEND_TARGETS} PARENT_SCOPE)

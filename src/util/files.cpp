@@ -1,0 +1,74 @@
+#include "util/files.hpp"
+
+#include <cerrno>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <system_error>
+
+#include "armplan/core/input_error.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace armplan {
+
+void write_file_synced(const std::filesystem::path& path, std::string_view text) {
+  auto fail = [&](int err) {
+    throw std::system_error(err, std::generic_category(), path.string());
+  };
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(errno);
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      fail(err);
+    }
+    done += static_cast<size_t>(n);
+  }
+  // EINVAL: a file that cannot be synced (a pipe, /dev/null): nothing to keep.
+  if (::fsync(fd) != 0 && errno != EINVAL) {
+    const int err = errno;
+    ::close(fd);
+    fail(err);
+  }
+  if (::close(fd) != 0) fail(errno);
+}
+
+void sync_folder(const std::filesystem::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+std::optional<std::string> read_file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) return std::nullopt;
+  return ss.str();
+}
+
+std::string read_input_file(const std::filesystem::path& path, const std::string& what,
+                            std::uintmax_t max_bytes) {
+  const std::string name = what + " '" + path.string() + "'";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(name + " does not exist or is not a file" +
+                     (ec && ec != std::errc::no_such_file_or_directory ? " (" + ec.message() + ")" : ""));
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(name + " cannot be read (" + ec.message() + ")");
+  if (size > max_bytes)
+    throw InputError(name + ": larger than " + std::to_string(max_bytes) + " bytes");
+  std::optional<std::string> text = read_file_text(path);
+  if (!text) throw InputError(name + " cannot be read");
+  return std::move(*text);
+}
+
+}  // namespace armplan
