@@ -12,7 +12,7 @@ set_source_files_properties(html_report.cpp PROPERTIES COMPILE_DEFINITIONS
 target_link_libraries(armplan_app PUBLIC armplan::bench armplan::solution armplan::io
   PRIVATE armplan::solvers armplan::util)
 
-add_executable(armplan main.cpp)
+add_executable(armplan main.cpp cli.cpp solve_commands.cpp paper.cpp bench_commands.cpp)
 target_include_directories(armplan PRIVATE ${PROJECT_SOURCE_DIR}/src)
 if(ARMPLAN_WITH_MPI)
   # MPI first on the link line, so first in the symbol search order: MUMPS'

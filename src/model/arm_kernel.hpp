@@ -3,7 +3,7 @@
 // recursive Newton-Euler. N is the number of joints when known at compile
 // time (the sampling loops of trajectory_problem.cpp are instantiated for
 // 2, 3 and 4 joints, so the loops unroll and the state stays in registers),
-// 0 for any number. Internal to problem/ (robot.cpp and
+// 0 for any number. Internal to model/ and trajectory/ (robot.cpp and
 // trajectory_problem.cpp include it); the public entry points are
 // forward_kinematics, inverse_dynamics and kinematics_dynamics (robot.hpp).
 #pragma once

@@ -1,7 +1,7 @@
 // Scalar types the problem is instantiated for: double and a forward-mode
 // autodiff Jet (Ceres' header-only ceres::Jet: the trajectory's coefficients
 // for the analytic derivatives, and the whole smooth form for their
-// reference, TrajectoryProblem::smooth_autodiff). Templates in problem/ are
+// reference, TrajectoryProblem::smooth_autodiff). Templates in model/ and trajectory/ are
 // defined in .cpp files and explicitly instantiated for exactly these two.
 #pragma once
 

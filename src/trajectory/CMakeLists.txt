@@ -5,6 +5,10 @@ armplan_library(trajectory
   trajectory.cpp
   scenario.cpp
   trajectory_problem.cpp
+  verification.cpp
+  exchange.cpp
+  retiming.cpp
+  smooth_form.cpp
   simd_fitness.cpp
   simd_avx2.cpp
   simd_avx512.cpp

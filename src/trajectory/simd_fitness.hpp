@@ -1,7 +1,7 @@
 // The paper fitness of several chromosomes at once, one per lane of a SIMD
 // register (xsimd): 8 on AVX-512, 4 on AVX2, chosen at run time from what the
 // CPU has (the rest of armplan is built for baseline x86-64). Internal to
-// problem/: TrajectoryProblem's evaluate_scores, behind
+// trajectory/: TrajectoryProblem's evaluate_scores, behind
 // Problem::fitness_batch(xs, threads, BatchKernel::simd).
 //
 // The same computation as TrajectoryProblem::criteria, lane by lane in the

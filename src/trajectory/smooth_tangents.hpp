@@ -1,6 +1,6 @@
 // The smooth form's derivatives (TrajectoryProblem::evaluate_smooth's
 // gradient and constraint Jacobian) by the chain rule written out, along one
-// chunk of gene directions at a time. Internal to problem/: the caller
+// chunk of gene directions at a time. Internal to trajectory/: the caller
 // (trajectory_problem.cpp) differentiates the trajectory's coefficients by
 // Jets and hands this kernel plain arrays; the kernel does the per-sample
 // work (polynomials, kinematics, dynamics, objective and constraint rows).
