@@ -49,7 +49,7 @@ target_link_libraries(armplan_io PUBLIC armplan::trajectory PRIVATE armplan::sui
 # the solver adapters share.
 armplan_library(optimizers optimizers/optimizer.cpp optimizers/params.cpp optimizers/registry.cpp
   optimizers/parallel.cpp optimizers/random_search.cpp optimizers/chain.cpp
-  optimizers/smooth_tools.cpp optimizers/hybrid.cpp)
+  optimizers/smooth_tools.cpp optimizers/hybrid_options.cpp optimizers/hybrid.cpp)
 target_link_libraries(armplan_optimizers PUBLIC armplan::core PRIVATE armplan::util)
 
 # ga: the paper's genetic algorithm.

@@ -28,7 +28,7 @@ target_compile_definitions(cli_test PRIVATE
   ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test armplan)
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(solvers_test armplan::solvers armplan::trajectory armplan::bench)
+armplan_test(solvers_test armplan::solvers armplan::trajectory armplan::bench armplan::solution)
 # The suite's references file (an oracle of the hybrid's test).
 target_compile_definitions(solvers_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(exchange_test armplan::solvers armplan::trajectory NLopt::nlopt)

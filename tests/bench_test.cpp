@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_util.hpp"
 #include "test_util.hpp"
 
 #include <algorithm>
@@ -478,14 +479,8 @@ TEST(References, CheckedOnLoadImprovedByVerifiedRuns) {
 // run whose answer fails verification at Inf.
 TEST(IohExport, ReadBackAgreesWithTheRuns) {
   const fs::path dir = fresh("ioh");
-  Config c;
-  c.scenarios = {"obstacles/k1/1", "arms/n2/1", "obstacles/k2/3"};
-  c.solvers = {"ga", "random"};
-  c.seeds = 2;
-  c.budget = 600;
-  c.out = (dir / "bench").string();
-  std::ostringstream sink;
-  run(c, sink);
+  Config c = armplan::testing_util::bench_config((dir / "bench"), {"obstacles/k1/1", "arms/n2/1", "obstacles/k2/3"}, {"ga", "random"}, 2, 600);
+  armplan::testing_util::run_quietly(c);
   const auto runs = read_runs(c.out + "/runs.jsonl");
   ASSERT_EQ(runs.size(), 12u);
   // The bench measured what a smooth-form call costs on each instance: a
@@ -753,7 +748,7 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   c.worker = script.string();
   c.isolate = true;
   // Ipopt's seed 1 must finish within it: about 1 s alone here, over 2 s
-  // when ctest runs the pareto or hybrid tests beside it (CI, 2026-12-14).
+  // when ctest runs the pareto or hybrid tests beside it in CI.
   c.timeout_s = 6 * armplan::testing_util::time_scale();
   c.jobs = 2;
   std::ostringstream sink;
@@ -812,7 +807,7 @@ TEST(BenchAggregates, PairwiseRankSumWithHolm) {
   }
 }
 
-// Nothing lost, nothing invented (issue 10, item 5): a resumed runs.jsonl
+// Nothing lost, nothing invented: a resumed runs.jsonl
 // with a duplicated record and no final newline keeps the first record of
 // each run, is repaired before the next append, and the tables count each
 // run once; a non-integer seed, a garbage config.json and an unwritable

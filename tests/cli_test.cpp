@@ -234,8 +234,6 @@ TEST(Cli, ScopedParametersInStageRecords) {
   EXPECT_FALSE(ip.contains("pm"));
   // 90% of 3000 for the GA: 50 + 53 x 50 = 2700 calls, population 50.
   EXPECT_EQ(j["stages"][0]["calls"]["fitness"], 2700);
-  EXPECT_NE(j["stages"][0]["message"].get<std::string>().find("53 generations"), std::string::npos)
-      << j["stages"][0]["message"];
 }
 
 TEST(Cli, ListNamesScenariosSolversAndParameters) {
@@ -340,7 +338,7 @@ TEST(Cli, SolveExitStatusWhenTheResultFailsVerification) {
   EXPECT_FALSE(j.at("verification").at("feasible").get<bool>());
 }
 
-// verify re-checks every stored field (issue 10, item 2): a tampered metric,
+// verify re-checks every stored field: a tampered metric,
 // a tampered verdict, a gene out of its bounds and a gene moved into a
 // collision disagree (exit 5, each difference named); a metric of the wrong
 // type is malformed (exit 2, one line naming the field); the untouched file

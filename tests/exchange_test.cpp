@@ -365,7 +365,8 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   const Grid g = scan(p, r.x.data(), kExchangeTorqueSlack);
   for (const std::vector<double>& row : g.excess)
     for (double e : row) EXPECT_LE(e, 0.0);
-  EXPECT_NE(r.message.find("for the exact limits"), std::string::npos) << r.message;
+  EXPECT_GE(r.exchange.exact_rounds, 1) << r.message;
+  EXPECT_GT(r.exchange.rows_added, 0);
   EXPECT_NEAR(r.f, f_sampled, 0.03 * f_sampled) << r.message;
   EXPECT_EQ(r.calls.total(), r.evaluations.fitness + r.evaluations.objective);
   EXPECT_LE(r.calls.total(), o.budget + 50);
@@ -374,7 +375,7 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
 
   const TrajectoryProblem off(coarse(2000, 0));
   const Result r0 = run_spec(default_registry(), "ipopt", off, o);
-  EXPECT_EQ(r0.message.find("exchange method"), std::string::npos);
+  EXPECT_EQ(r0.exchange.rounds, 0);
 
   // Without the exact rounds (RunOptions::exact_limits, the hybrid's
   // screening runs): the rounds stop once the dense check passes.
@@ -382,8 +383,9 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   screen.exact_limits = false;
   const Result rs = run_spec(default_registry(), "ipopt", p, screen);
   EXPECT_TRUE(p.verify(rs.x.data()).feasible) << rs.message;
-  EXPECT_NE(rs.message.find("passes the dense check"), std::string::npos) << rs.message;
-  EXPECT_EQ(rs.message.find("for the exact limits"), std::string::npos) << rs.message;
+  EXPECT_TRUE(rs.exchange.passed) << rs.message;
+  EXPECT_GE(rs.exchange.rounds, 1);
+  EXPECT_EQ(rs.exchange.exact_rounds, 0) << rs.message;
   EXPECT_LT(rs.calls.total(), r.calls.total());
 }
 
@@ -444,7 +446,7 @@ TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
     r1 = run_spec(default_registry(), "nlopt:LD_SLSQP", *shared, o);
     r2 = run_spec(default_registry(), "nlopt:LD_SLSQP", *shared, o);
   }
-  EXPECT_NE(r1.message.find("for the exact limits"), std::string::npos) << r1.message;
+  EXPECT_GE(r1.exchange.exact_rounds, 1) << r1.message;
   ASSERT_TRUE(r1.view);
   const auto* tv = dynamic_cast<const TrajectoryProblem*>(r1.view.get());
   ASSERT_TRUE(tv);

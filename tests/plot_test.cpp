@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "bench_util.hpp"
 #include "test_util.hpp"
 
 #include <cstdlib>
@@ -107,14 +108,8 @@ TEST(Plot, FreeWorkspaceHasNoObstacleSeries) {
 
 TEST(Plot, BenchFigures) {
   const fs::path bdir = fresh("bench");
-  bench::Config c;
-  c.scenarios = {"paper-free", "paper-obstacle"};
-  c.solvers = {"ga", "random"};
-  c.seeds = 2;
-  c.budget = 1000;
-  c.out = bdir.string();
-  std::ostringstream sink;
-  bench::run(c, sink);
+  bench::Config c = armplan::testing_util::bench_config(bdir, {"paper-free", "paper-obstacle"}, {"ga", "random"}, 2, 1000);
+  armplan::testing_util::run_quietly(c);
   const fs::path dir = bdir / "figures";
   const PlotReport rep = plot_bench(bdir.string(), dir.string());
   // 3 per scenario and the aggregated ECDF over both on 3 axes (one
@@ -192,14 +187,8 @@ TEST(Plot, HostileNamesAreText) {
   // A bench whose scenario is a file with such a name.
   const fs::path yaml = base / "x'`touch PWNED7`$(touch PWNED8).yaml";
   fs::copy_file(fs::path(ARMPLAN_SOURCE_DIR) / "scenarios" / "two-link.yaml", yaml);
-  bench::Config c;
-  c.scenarios = {yaml.string()};
-  c.solvers = {"random"};
-  c.seeds = 1;
-  c.budget = 200;
-  c.out = (base / "bench").string();
-  std::ostringstream sink;
-  bench::run(c, sink);
+  bench::Config c = armplan::testing_util::bench_config((base / "bench"), {yaml.string()}, {"random"}, 1, 200);
+  armplan::testing_util::run_quietly(c);
   const PlotReport brep = plot_bench(c.out, (base / "figures").string());
   EXPECT_TRUE(brep.gnuplot);
   bool titled = false;

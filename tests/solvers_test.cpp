@@ -17,12 +17,23 @@
 #include "armplan/solvers/solvers.hpp"
 #include "armplan/bench/references.hpp"
 #include "armplan/optimizers/chain.hpp"
-#include "optimizers/hybrid.hpp"
+#include "armplan/optimizers/hybrid.hpp"
+#include "armplan/solution/solution.hpp"
+#include "optimizers/hybrid_solver.hpp"
+#include "solvers/ipopt/ipopt_solver.hpp"
 #include "core/pinned_genes.hpp"
 #include "armplan/suite/suite.hpp"
 #include "armplan/trajectory/trajectory_problem.hpp"
 
 using namespace armplan;
+
+// The hybrid's record of a run (Result::report).
+static const HybridRecord& record_of(const Result& r) {
+  const auto* rec = dynamic_cast<const HybridRecord*>(r.report.get());
+  if (!rec) throw std::logic_error("not a hybrid run's result: " + r.solver);
+  return *rec;
+}
+
 
 namespace {
 
@@ -488,7 +499,13 @@ static Scenario one_polish_obstacle() {
   return s;
 }
 
-static long iterations_of(const Result& r) { return std::stol(r.message.substr(r.message.find("after ") + 6)); }
+// The Ipopt run's record (Result::report).
+static const IpoptRecord& ipopt_record(const Result& r) {
+  const auto* rec = dynamic_cast<const IpoptRecord*>(r.report.get());
+  if (!rec || rec->solves.empty()) throw std::logic_error("not an Ipopt run's result: " + r.solver);
+  return *rec;
+}
+static long iterations_of(const Result& r) { return ipopt_record(r).solves.back().iterations; }
 
 static void check_ipopt_hessian(const std::string& hessian) {
   SCOPED_TRACE("hessian=" + hessian);
@@ -542,7 +559,8 @@ TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
   const Result autoh = run_spec(default_registry(), "ipopt", p, polish, {{"hessian", "auto"}});
   EXPECT_EQ(autoh.x, bfgs.x) << autoh.message;
   EXPECT_EQ(autoh.calls.total(), bfgs.calls.total());
-  EXPECT_EQ(autoh.message.find("L-BFGS"), std::string::npos) << autoh.message;
+  ASSERT_EQ(ipopt_record(autoh).solves.size(), 1u) << "no L-BFGS solve";
+  EXPECT_EQ(ipopt_record(autoh).solves[0].hessian, "bfgs");
 
   RunOptions from;
   from.budget = 2000;
@@ -551,10 +569,13 @@ TEST(Ipopt, AutoHessianFallsBackToLbfgsWhereBfgsFails) {
     (*from.x0)[i] = p.lower()[i] + 0.4 * (p.upper()[i] - p.lower()[i]);
   const Result lbfgs = run_spec(default_registry(), "ipopt", p, from, {{"hessian", "lbfgs"}});
   const Result fallback = run_spec(default_registry(), "ipopt", p, from, {{"hessian", "auto"}});
-  ASSERT_NE(fallback.message.find("BFGS: Ipopt User_Requested_Stop"), std::string::npos)
-      << fallback.message;
-  ASSERT_NE(fallback.message.find("then L-BFGS: Ipopt Solve_Succeeded"), std::string::npos)
-      << fallback.message;
+  const IpoptRecord& solves = ipopt_record(fallback);
+  ASSERT_EQ(solves.solves.size(), 2u) << fallback.message;
+  EXPECT_EQ(solves.solves[0].hessian, "bfgs");
+  EXPECT_EQ(solves.solves[0].status, "User_Requested_Stop");
+  EXPECT_EQ(solves.solves[1].hessian, "lbfgs");
+  EXPECT_EQ(solves.solves[1].status, "Solve_Succeeded");
+  EXPECT_EQ(solves.kept, 1);
   EXPECT_EQ(fallback.x, lbfgs.x) << fallback.message;
   EXPECT_TRUE(p.verify(fallback.x.data()).feasible) << fallback.message;
   // Both runs counted: the L-BFGS run's calls after at most 500 (+ a last
@@ -666,12 +687,10 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
     alone->configure({{"population", std::to_string(population)}});
     RunOptions co;
     co.budget = cmaes_budget - spent;
-    co.seed = o.seed + 104729 * stage;
+    co.seed = derive_seed(o.seed, SeedStream::cmaes, stage);
     const Result a = alone->minimize(p, co);
     EXPECT_EQ(c.x, a.x) << "run " << stage;
     EXPECT_EQ(c.calls.total(), a.calls.total()) << "run " << stage;
-    EXPECT_NE(c.message.find("population " + std::to_string(population)), std::string::npos)
-        << c.message;
     if (a.f < champion_f) {
       champion_f = a.f;
       champion = a.x;
@@ -686,12 +705,17 @@ TEST(Hybrid, CmaesRestartsWithADoubledPopulationAndItsChampionIsRefinedFirst) {
   EXPECT_LE(spent, cmaes_budget);
   ASSERT_LT(stage, r.stages.size());
   EXPECT_NE(r.stages[stage].solver, "pagmo:cmaes") << "no run beyond the rule";
+  const StageRecord* cmaes = record_of(r).stage(HybridStage::cmaes);
+  ASSERT_NE(cmaes, nullptr);
+  EXPECT_EQ(cmaes->runs, static_cast<long>(stage - 1));
+  EXPECT_EQ(cmaes->calls, spent);
+  EXPECT_EQ(cmaes->best, champion_f);
 
   RunOptions so;
   so.x0 = champion;
   so.exact_limits = false;  // the hybrid's screening runs (its polish has them)
   so.budget = 400;  // local_budget: less than the budget left after the reserve
-  so.seed = o.seed + 7919;
+  so.seed = derive_seed(o.seed, SeedStream::local, 1);
   const Result first = default_registry().create("nlopt:LD_SLSQP")->minimize(p, so);
   ASSERT_FALSE(r.candidates.empty());
   EXPECT_EQ(r.candidates[0], first.x);
@@ -820,7 +844,10 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
   const Result r = reset->minimize(p, o), n = near->minimize(p, o);
   EXPECT_TRUE(p.verify(r.x.data()).feasible) << r.message;
   EXPECT_TRUE(p.verify(n.x.data()).feasible) << n.message;
-  EXPECT_NE(r.message.find("3 genes redrawn each"), std::string::npos) << r.message;
+  EXPECT_EQ(record_of(r).reset_genes, 3);
+  EXPECT_EQ(record_of(n).reset_genes, 0);
+  ASSERT_NE(record_of(r).stage(HybridStage::hops), nullptr);
+  EXPECT_GT(record_of(r).stage(HybridStage::hops)->runs, 0);
   EXPECT_LE(r.f, reference * 1.01) << r.message;
   EXPECT_GE(r.f, reference * 0.999) << "better than the reference: check the oracle";
   EXPECT_GT(n.f, reference * 1.2) << "the near hops now reach it too: the test no longer "
@@ -835,7 +862,7 @@ TEST(Hybrid, ResetHopsReachTheBasinTheNearHopsMiss) {
 // system's alternatives here) the polish took 264 iterations in some runs
 // and 277 in others, in one process as in separate ones; with the reference
 // ones (ARMPLAN_REFERENCE_BLAS_LAPACK, top-level CMakeLists.txt) every run is the
-// same; built with it OFF this test failed in 2 of 2 runs (benchmarks/README.md,
+// same; built with it OFF this test failed in 2 of 2 runs (docs/architecture.md,
 // "Reproducibility"). The oracle is the first run.
 TEST(Hybrid, SameSeedSameCallsWhenIpoptRunsLong) {
   const TrajectoryProblem p(suite_instance("arms/n3/5"));
@@ -922,7 +949,8 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   EXPECT_EQ(r.x, slower.x) << r.message;
   EXPECT_LE(peak(r.x), 1.0);
   EXPECT_TRUE(p.verify(r.x.data()).feasible);
-  EXPECT_NE(r.message.find("retimed"), std::string::npos) << r.message;
+  EXPECT_EQ(record_of(r).retime_alpha, slower.alpha);
+  EXPECT_EQ(record_of(before).retime_alpha, 1.0);
   EXPECT_EQ(r.calls.total(), before.calls.total());  // the step calls nothing
   const Criteria a = p.criteria(before.x.data()), b = p.criteria(r.x.data());
   EXPECT_NEAR(b.fitness - a.fitness, (slower.alpha - 1) * a.t_T, 1e-9);
@@ -948,7 +976,11 @@ TEST(Hybrid, AnswerThatNoSlowingKeepsIsSolvedWithTighterLimits) {
   const Result r = hybrid_with(p, o, {});
   EXPECT_LE(peak(r.x), 1.0) << r.message;
   EXPECT_TRUE(p.verify(r.x.data()).feasible);
-  EXPECT_NE(r.message.find("tightened: SLSQP's exact rounds"), std::string::npos) << r.message;
+  const StageRecord* tighten = record_of(r).stage(HybridStage::tighten);
+  ASSERT_NE(tighten, nullptr);
+  EXPECT_EQ(tighten->stopped, StageStop::done);
+  EXPECT_EQ(tighten->calls, r.stages.back().calls.total());
+  EXPECT_EQ(record_of(before).stage(HybridStage::tighten), nullptr);
   ASSERT_EQ(r.stages.size(), before.stages.size() + 1);
   EXPECT_EQ(r.x, r.stages.back().x);
   EXPECT_EQ(r.calls.total() - before.calls.total(), r.stages.back().calls.total());
@@ -1040,15 +1072,15 @@ TEST(Hybrid, StartOverATorqueLimitIsSlowedIntoTheLimitsFirst) {
     so.exact_limits = false;  // the hybrid's screening runs (its polish has them)
     so.threads = 1;
     so.budget = 400;  // local_budget
-    so.seed = o.seed + 7919;
+    so.seed = derive_seed(o.seed, SeedStream::local, 1);
     return default_registry().create("nlopt:LD_SLSQP")->minimize(p, so);
   };
   ASSERT_FALSE(on.candidates.empty());
   ASSERT_FALSE(off.candidates.empty());
   EXPECT_EQ(on.candidates[0], slsqp_from(w.x).x);
   EXPECT_EQ(off.candidates[0], slsqp_from(x0).x);
-  EXPECT_NE(on.message.find("slowed into the limits first"), std::string::npos) << on.message;
-  EXPECT_NE(off.message.find("(0 slowed into the limits first)"), std::string::npos) << off.message;
+  EXPECT_GE(record_of(on).slowed_starts, 1);
+  EXPECT_EQ(record_of(off).slowed_starts, 0);
   EXPECT_LE(on.f, p.criteria(w.x.data()).fitness) << on.message;
   EXPECT_LE(on.calls.total(), o.budget + 50);  // the polish's last iteration may overrun
 }
@@ -1081,8 +1113,10 @@ TEST(Hybrid, AnswerWithinTheLimitsOfAnEarlierStageIsKept) {
   EXPECT_LE(dense_peak(p, on.x), 1.0);
   EXPECT_TRUE(p.verify(on.x.data()).feasible);
   EXPECT_NEAR(on.f, p.criteria(on.x.data()).fitness, 1e-12 * on.f);
-  EXPECT_NE(on.message.find("an earlier answer within the limits"), std::string::npos)
-      << on.message;
+  ASSERT_NE(record_of(on).stage(HybridStage::keep_within), nullptr);
+  EXPECT_EQ(record_of(on).kept_f, on.f);
+  EXPECT_GT(record_of(on).replaced_f, on.f);
+  EXPECT_EQ(record_of(off).stage(HybridStage::keep_within), nullptr);
   EXPECT_LE(on.calls.total(), o.budget);
 }
 
@@ -1092,7 +1126,7 @@ TEST(Hybrid, AnswerWithinTheLimitsOfAnEarlierStageIsKept) {
 // (stage 0's share 320 calls): the first run's best is feasible (checked on
 // the problem); the second is, bit for bit, pagmo's DE run here by hand on
 // the subspace (PinnedGenes at the problem's pins) with the second seed
-// (seed + 2 x 15485863) and the share; the GA's calls are its 30% less the
+// (derive_seed's second of its stream) and the share; the GA's calls are its 30% less the
 // two runs' calls beyond one share, and its best is at least the better
 // run's. With collapse_min_runs=1, one run (the same first run) and the GA
 // with its whole share.
@@ -1115,7 +1149,7 @@ TEST(Hybrid, CollapsedSearchRunsTwiceByDefault) {
   de->configure({{"population", "15"}, {"variant", "6"}, {"F", "0.8"}, {"CR", "0.7"}});
   RunOptions so;
   so.budget = share;
-  so.seed = o.seed + 2 * 15485863ULL;
+  so.seed = derive_seed(o.seed, SeedStream::collapse, 2);
   so.threads = 1;
   const Result by_hand = de->minimize(sub, so);
   EXPECT_EQ(second.x, sub.full(by_hand.x));
@@ -1177,7 +1211,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
 // limit is the run's if its fitness is at most `fallback_within` (1%) higher.
 // The case built here: payload/x2/1, seed 1, budget 4,000, with step 7 off
 // (tighten=0) stands for a step 7 that found no budget left (payload/x2/3
-// seed 4 of the suite bench at 19,000, benchmarks/README.md): the answer is over
+// seed 4 of the suite bench at 19,000, docs/hybrid.md): the answer is over
 // a limit and no slowing keeps it (the premise, checked with
 // fallback_within=0), and the best answer within the limits among the
 // stages' and the SLSQP niches' (by this test's own scan) is far higher.
@@ -1203,9 +1237,11 @@ TEST(Hybrid, AnswerOverALimitThatNothingKeepsGivesWayToAnEarlierOneWithin) {
 
   const Result by_default = hybrid_with(p, o, {{"tighten", "0"}});
   EXPECT_EQ(by_default.x, off.x);
-  EXPECT_NE(by_default.message.find("the best earlier answer within the limits"),
-            std::string::npos) << by_default.message;
-  EXPECT_NE(by_default.message.find("not taken"), std::string::npos) << by_default.message;
+  const StageRecord* declined = record_of(by_default).stage(HybridStage::fallback);
+  ASSERT_NE(declined, nullptr);
+  EXPECT_EQ(declined->stopped, StageStop::declined);
+  EXPECT_NEAR(record_of(by_default).kept_f, best_within, 1e-12 * best_within);
+  EXPECT_EQ(record_of(by_default).fallback_answer_f, off.f);
   EXPECT_EQ(by_default.calls.total(), off.calls.total());
 
   const Result r = hybrid_with(p, o, {{"tighten", "0"}, {"fallback_within", "1"}});
@@ -1214,8 +1250,54 @@ TEST(Hybrid, AnswerOverALimitThatNothingKeepsGivesWayToAnEarlierOneWithin) {
   EXPECT_NEAR(r.f, p.criteria(r.x.data()).fitness, 1e-12 * r.f);
   EXPECT_LE(r.f, best_within);
   EXPECT_GT(r.f, off.f);
-  EXPECT_NE(r.message.find(") taken"), std::string::npos) << r.message;
+  const StageRecord* taken = record_of(r).stage(HybridStage::fallback);
+  ASSERT_NE(taken, nullptr);
+  EXPECT_EQ(taken->stopped, StageStop::done);
+  EXPECT_EQ(taken->best, r.f);
   EXPECT_EQ(r.calls.total(), off.calls.total());
+}
+
+// The hybrid's record (Result::report) accounts for the run: its stages in
+// the documented order, each stage's runs the sub-results it left in
+// Result::stages (and the niches' refinements in Result::candidates), and
+// their calls adding up to every call the problem's log counted; the
+// solution.json of the run carries the same records.
+TEST(Hybrid, StageRecordsAccountForEveryCall) {
+  const TrajectoryProblem p(*builtin_scenario("paper-obstacle"));
+  const RunOptions o = one_thread_run(6000);
+  const Result r = hybrid_with(p, o, {{"collapse_share", "0.08"}});  // the default, every stage
+  const HybridRecord& h = record_of(r);
+  long calls = 0;
+  int last = -1;
+  for (const StageRecord& st : h.stages) {
+    calls += st.calls;
+    EXPECT_GT(static_cast<int>(st.stage), last) << to_string(st.stage) << ": out of order";
+    last = static_cast<int>(st.stage);
+    EXPECT_GE(st.wall_time_s, 0.0);
+  }
+  EXPECT_EQ(calls, r.calls.total());
+  auto results_named = [&](const std::string& solver) {
+    return static_cast<long>(std::count_if(r.stages.begin(), r.stages.end(),
+                                           [&](const Result& s) { return s.solver == solver; }));
+  };
+  ASSERT_NE(h.stage(HybridStage::collapse), nullptr);
+  EXPECT_EQ(h.stage(HybridStage::collapse)->runs, results_named("pagmo:de (collapsed first segment)"));
+  EXPECT_EQ(h.stage(HybridStage::ga)->runs, results_named("ga"));
+  EXPECT_EQ(h.stage(HybridStage::cmaes)->runs, results_named("pagmo:cmaes"));
+  EXPECT_EQ(h.stage(HybridStage::niches)->runs, static_cast<long>(r.candidates.size()));
+  EXPECT_EQ(h.stage(HybridStage::polish) != nullptr, results_named("ipopt") == 1);
+  for (const Result& s : r.stages) {
+    if (s.solver == "ga") {
+      EXPECT_EQ(h.stage(HybridStage::ga)->best, s.f);
+    }
+  }
+  const nlohmann::ordered_json j = solution_json(p, "paper-obstacle", "hybrid", o.seed, r);
+  ASSERT_TRUE(j.contains("hybrid"));
+  ASSERT_EQ(j["hybrid"]["stages"].size(), h.stages.size());
+  for (size_t k = 0; k < h.stages.size(); ++k) {
+    EXPECT_EQ(j["hybrid"]["stages"][k]["stage"], to_string(h.stages[k].stage));
+    EXPECT_EQ(j["hybrid"]["stages"][k]["calls"], h.stages[k].calls);
+  }
 }
 
 // The hybrid's cost cap (cost_cap, in fitness-equivalents per call of the
@@ -1240,7 +1322,7 @@ TEST(Hybrid, CostCapStopsTheLocalRunsWithinItsNominalCost) {
   auto per_call = [&](double cost) { return std::to_string(cost / o.budget); };
   const Result open = hybrid_with(p, o, {{"cost_cap", "0"}});
   const double cost = nominal(open.calls);
-  EXPECT_EQ(open.message.find("cost_cap"), std::string::npos) << open.message;
+  EXPECT_EQ(record_of(open).capped_at, -1);
 
   const Result above = hybrid_with(p, o, {{"cost_cap", per_call(10 * cost)}});
   EXPECT_EQ(above.x, open.x);
@@ -1248,8 +1330,10 @@ TEST(Hybrid, CostCapStopsTheLocalRunsWithinItsNominalCost) {
 
   const double cap = 0.8 * cost, share = 0.1 * o.budget;
   const Result capped = hybrid_with(p, o, {{"cost_cap", per_call(cap)}});
-  EXPECT_NE(capped.message.find("stopped by cost_cap after"), std::string::npos)
-      << capped.message;
+  const HybridRecord& cr = record_of(capped);
+  EXPECT_GE(cr.capped_at, 0);
+  ASSERT_NE(cr.stage(HybridStage::hops), nullptr);
+  EXPECT_EQ(cr.stage(HybridStage::hops)->stopped, StageStop::cost_cap);
   EXPECT_LE(nominal(capped.calls), cap + share * (w - 1) / 2 + 50 * w);
   EXPECT_LT(nominal(capped.calls), cost);
   EXPECT_LT(capped.calls.total(), open.calls.total());
@@ -1474,7 +1558,6 @@ TEST(Params, CheckedBeforeAnyRunAndScopedToTheirStage) {
   EXPECT_EQ(value(r.stages[0], "population"), "30");
   EXPECT_EQ(value(r.stages[1], "population"), "12");
   EXPECT_EQ(value(r.stages[1], "pc"), "absent");
-  EXPECT_NE(r.stages[1].message.find("population 12"), std::string::npos) << r.stages[1].message;
 }
 
 // The niche archive keeps distinct good points: a point within the radius
@@ -1520,7 +1603,6 @@ TEST(Chain, PolishTopRunsFromEachCandidateAndKeepsTheBest) {
     calls += one.calls.total();
   }
   EXPECT_EQ(polish.calls.total(), calls);
-  EXPECT_NE(polish.message.find("polished the 3 best distinct candidates"), std::string::npos);
   // The kept point is the best verified one of the three.
   double best = INFINITY;
   for (const Result& one : polish.stages)

@@ -138,8 +138,6 @@ int cmd_suite_show(const SuiteArgs& a) {
 }
 
 
-}  // namespace
-
 Command add_bench(CLI::App& app) {
   auto bc = std::make_shared<bench::Config>();
   auto bx = std::make_shared<BenchExtras>();
@@ -255,6 +253,13 @@ Command add_suite(CLI::App& app) {
   auto* suite_show = suite->add_subcommand("show", "an instance as scenario YAML");
   suite_show->add_option("id", su->id, "instance id, e.g. obstacles/k2/3")->required();
   return {suite, [su, suite_list] { return *suite_list ? cmd_suite_list(*su) : cmd_suite_show(*su); }};
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& app, std::vector<Command>& out) {
+  for (auto* add : {add_bench, add_bench_worker, add_references, add_report, add_export, add_suite})
+    out.push_back(add(app));
 }
 
 }  // namespace armplan::cli

@@ -55,20 +55,16 @@ struct Command {
   bool under_mpi = false;  // runs under mpirun (bench, references, bench-worker)
 };
 
-// solve_commands.cpp
-Command add_solve(CLI::App& app);
-Command add_verify(CLI::App& app);
-Command add_list(CLI::App& app);
-Command add_pareto(CLI::App& app);
-Command add_plot(CLI::App& app);
-// paper.cpp
-Command add_paper(CLI::App& app);
-// bench_commands.cpp
-Command add_bench(CLI::App& app);
-Command add_bench_worker(CLI::App& app);
-Command add_references(CLI::App& app);
-Command add_report(CLI::App& app);
-Command add_export(CLI::App& app);
-Command add_suite(CLI::App& app);
+// Each file's subcommands, added to `app` in the order of its help.
+void add_solve_commands(CLI::App& app, std::vector<Command>& out);  // solve, verify, list, pareto, plot
+void add_paper_command(CLI::App& app, std::vector<Command>& out);   // paper
+void add_bench_commands(CLI::App& app, std::vector<Command>& out);  // bench, bench-worker, references, report, export, suite
+
+// --scenario and --seed, as solve and pareto take them.
+template <typename Args>
+void add_problem_options(CLI::App* sub, Args& a, const std::string& scenario_doc) {
+  sub->add_option("--scenario", a.scenario, scenario_doc)->capture_default_str();
+  add_integer(sub, "--seed", a.seed, 0, kMaxSeed, "random seed");
+}
 
 }  // namespace armplan::cli

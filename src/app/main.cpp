@@ -15,10 +15,10 @@ int main(int argc, char** argv) {
   CLI::App app{"armplan: point-to-point trajectories for planar robot arms, many optimizers"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all");
-  const std::vector<Command> commands = {
-      add_solve(app),  add_verify(app),         add_list(app),       add_paper(app),
-      add_pareto(app), add_plot(app),           add_bench(app),      add_bench_worker(app),
-      add_references(app), add_report(app),     add_export(app),     add_suite(app)};
+  std::vector<Command> commands;
+  add_solve_commands(app, commands);
+  add_paper_command(app, commands);
+  add_bench_commands(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -141,8 +141,6 @@ int cmd_paper(const PaperArgs& a) {
   return 0;
 }
 
-}  // namespace
-
 Command add_paper(CLI::App& app) {
   auto pa = std::make_shared<PaperArgs>();
   auto* paper = app.add_subcommand("paper", "the paper's case study beside its Table 1");
@@ -153,5 +151,9 @@ Command add_paper(CLI::App& app) {
   paper->add_option("--polish-top", pa->polish_top, "see solve --polish-top")->check(CLI::PositiveNumber);
   return {paper, [pa] { return cmd_paper(*pa); }};
 }
+
+}  // namespace
+
+void add_paper_command(CLI::App& app, std::vector<Command>& out) { out.push_back(add_paper(app)); }
 
 }  // namespace armplan::cli

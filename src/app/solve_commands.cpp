@@ -227,14 +227,11 @@ int cmd_pareto(const ParetoArgs& a) {
 }
 
 
-}  // namespace
-
 Command add_solve(CLI::App& app) {
   auto sa = std::make_shared<SolveArgs>();
   auto* solve = app.add_subcommand("solve", "plan one trajectory");
-  solve->add_option("--scenario", sa->scenario, "built-in name or YAML file")->capture_default_str();
+  add_problem_options(solve, *sa, "built-in name or YAML file");
   solve->add_option("--solver", sa->solver, "solver or chain, e.g. ga, ga>ipopt")->capture_default_str();
-  add_integer(solve, "--seed", sa->seed, 0, kMaxSeed, "random seed");
   add_integer(solve, "--budget", sa->budget, 1, kMaxBudget,
               "problem calls (0 = default: the solver's own)");
   solve->add_option("--threads", sa->threads, "threads for parallel evaluation (default: all cores)")
@@ -265,9 +262,8 @@ Command add_list(CLI::App& app) {
 Command add_pareto(CLI::App& app) {
   auto pe = std::make_shared<ParetoArgs>();
   auto* pareto = app.add_subcommand("pareto", "the trade-off front of time and path cost");
-  pareto->add_option("--scenario", pe->scenario, "built-in name, suite instance or YAML file")->capture_default_str();
+  add_problem_options(pareto, *pe, "built-in name, suite instance or YAML file");
   pareto->add_option("--out", pe->out, "folder for front.csv, front.json and the figure")->required();
-  add_integer(pareto, "--seed", pe->seed, 0, kMaxSeed, "random seed");
   pareto->add_option("--points", pe->points, "points of the epsilon-constraint sweep, both ends included")
       ->check(CLI::Range(2, 200))->capture_default_str();
   pareto->add_option("--population", pe->population, "NSGA-II and MOEA/D population (a multiple of 4)")
@@ -284,6 +280,12 @@ Command add_plot(CLI::App& app) {
   plot->add_option("--snapshots", pl->snapshots, "arm snapshots on the path")->check(CLI::Range(2, 200))->capture_default_str();
   plot->add_option("--frames", pl->frames, "frames of the GIF")->check(CLI::Range(2, 1000))->capture_default_str();
   return {plot, [pl] { return cmd_plot(*pl); }};
+}
+
+}  // namespace
+
+void add_solve_commands(CLI::App& app, std::vector<Command>& out) {
+  for (auto* add : {add_solve, add_verify, add_list, add_pareto, add_plot}) out.push_back(add(app));
 }
 
 }  // namespace armplan::cli

@@ -110,6 +110,8 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
   r.candidates = std::move(out.candidates);
   r.stages = std::move(out.stages);
   r.view = std::move(out.view);
+  r.report = std::move(out.report);
+  r.exchange = out.exchange;
   r.evaluations = problem.counts() - before;
   r.calls = log.counts();
   if (o.history) r.history = log.history();
@@ -201,6 +203,7 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     }
   }
   if (round == 0) return;
+  out.exchange = {round, exact_rounds, points, passed};
   out.view = std::move(view);
   out.x = best;
   out.message += "; exchange method: " + std::to_string(round) + " round" +

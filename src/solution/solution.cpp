@@ -1,5 +1,7 @@
 #include "armplan/solution/solution.hpp"
 
+#include "armplan/optimizers/hybrid.hpp"
+
 #include "util/files.hpp"
 #include "armplan/core/input_error.hpp"
 #include "util/numbers.hpp"
@@ -65,6 +67,25 @@ nlohmann::ordered_json result_json(const Result& r, bool with_history) {
   return j;
 }
 
+// The hybrid's record (Result::report) as data: its stages, then what it
+// found beyond them; Result::message is the same rendered as text.
+nlohmann::ordered_json hybrid_json(const HybridRecord& h) {
+  nlohmann::ordered_json stages = nlohmann::ordered_json::array();
+  for (const StageRecord& s : h.stages)
+    stages.push_back({{"stage", to_string(s.stage)},
+                      {"runs", s.runs},
+                      {"calls", s.calls},
+                      {"best", number_or_null(s.best)},
+                      {"wall_time_s", s.wall_time_s},
+                      {"stopped", to_string(s.stopped)}});
+  return {{"stages", stages},
+          {"slowed_starts", h.slowed_starts},
+          {"accepted_hops", h.accepted_hops},
+          {"capped_at", h.capped_at >= 0 ? nlohmann::ordered_json(h.capped_at) : nullptr},
+          {"retime_alpha", h.retime_alpha},
+          {"shared_rows", h.shared_rows >= 0 ? nlohmann::ordered_json(h.shared_rows) : nullptr}};
+}
+
 nlohmann::ordered_json metrics_json(const Criteria& c) {
   return {{"fitness", number_or_null(c.fitness)}, {"f_ot", number_or_null(c.f_ot)},
           {"f_q", number_or_null(c.f_q)},         {"f_c", number_or_null(c.f_c)},
@@ -104,6 +125,13 @@ nlohmann::ordered_json solution_json(const TrajectoryProblem& problem, const std
   out["cpu_time_s"] = r.cpu_time_s;
   out["params"] = j["params"];
   out["history"] = j["history"];
+  if (r.exchange.rounds > 0)
+    out["exchange"] = {{"rounds", r.exchange.rounds},
+                       {"exact_rounds", r.exchange.exact_rounds},
+                       {"rows_added", r.exchange.rows_added},
+                       {"passed", r.exchange.passed}};
+  if (const auto* h = dynamic_cast<const HybridRecord*>(r.report.get()))
+    out["hybrid"] = hybrid_json(*h);
   if (!r.stages.empty()) {
     nlohmann::ordered_json st = nlohmann::ordered_json::array();
     for (const Result& s : r.stages) st.push_back(result_json(s, false));

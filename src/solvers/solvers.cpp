@@ -1,7 +1,7 @@
 #include "armplan/solvers/solvers.hpp"
 
 #include "armplan/ga/ga.hpp"
-#include "optimizers/hybrid.hpp"
+#include "optimizers/hybrid_solver.hpp"
 #if ARMPLAN_WITH_CERES
 #include "solvers/ceres/ceres_solver.hpp"
 #endif
@@ -39,7 +39,16 @@ Registry& registry() {
     register_pagmo(*reg);
 #endif
 #if ARMPLAN_WITH_NLOPT && ARMPLAN_WITH_IPOPT
-    register_hybrid(*reg);
+    // The hybrid's solvers, built here where they are registered.
+    HybridSolvers hs;
+    hs.ga = [reg] { return reg->create("ga"); };
+    hs.local = [reg] { return reg->create("nlopt:LD_SLSQP"); };
+    hs.polish = [reg] { return reg->create("ipopt"); };
+#if ARMPLAN_WITH_PAGMO
+    hs.de = [reg] { return reg->create("pagmo:de"); };
+    hs.cmaes = [reg] { return reg->create("pagmo:cmaes"); };
+#endif
+    register_hybrid(*reg, std::move(hs));
 #endif
     return reg;
   }();

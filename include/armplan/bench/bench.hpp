@@ -175,7 +175,7 @@ inline const std::vector<double> kShownEps = {0.1, 0.01, 0.001};
 double quantile(std::vector<double> v, double q);
 inline double median(std::vector<double> v) { return quantile(std::move(v), 0.5); }
 
-// The cost axes (issue 9): evaluations (calls of any kind), fitness-equivalent
+// The cost axes: evaluations (calls of any kind), fitness-equivalent
 // evaluations (fitness_equivalent of the calls by kind) and CPU seconds (the
 // run's CPU time when the call returned, HistoryPoint::cpu_seconds).
 enum class Axis { evaluations, fitness_equivalent, cpu_seconds };

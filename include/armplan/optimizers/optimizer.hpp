@@ -70,6 +70,23 @@ struct RunOptions {
   bool history = true;
 };
 
+// What a solver says of its run beyond the Result's fields, as data (the
+// hybrid's stage records: HybridRecord, armplan/optimizers/hybrid.hpp);
+// Result::message is rendered from it where a solver has one. Read it with
+// dynamic_cast to the solver's record type.
+struct SolverReport {
+  virtual ~SolverReport() = default;
+};
+
+// What the exchange method did in a run (Optimizer::minimize; rounds 0: it
+// did not run).
+struct ExchangeRecord {
+  int rounds = 0;        // solver runs on views with rows added between the samples
+  int exact_rounds = 0;  // of them, for the limits themselves (beyond 1e-5)
+  int rows_added = 0;    // constraint rows of the last view beyond the problem's
+  bool passed = false;   // the last round's end passes the dense check
+};
+
 struct Result {
   std::string solver;
   std::vector<double> x;  // the solver's answer
@@ -93,6 +110,8 @@ struct Result {
   // problem.with_rows_of (the hybrid shares its runs' rows). It is charged
   // to the problem the run was given: use it only while that lives.
   std::shared_ptr<const Problem> view;
+  std::shared_ptr<const SolverReport> report;  // the solver's own record, if any
+  ExchangeRecord exchange;
 };
 
 // What a solver's run() hands back; minimize() makes the Result of it.
@@ -107,6 +126,8 @@ struct Outcome {
   std::vector<std::vector<double>> candidates;
   std::vector<Result> stages;
   std::shared_ptr<const Problem> view;  // Result::view
+  std::shared_ptr<const SolverReport> report;  // Result::report
+  ExchangeRecord exchange;                      // Result::exchange (set by minimize)
 };
 
 // What a solver's run() is given: the checked options and the number of

@@ -19,6 +19,9 @@
 namespace armplan {
 namespace {
 
+// What IpoptApplication::Initialize returns when it has read its options.
+constexpr Ipopt::ApplicationReturnStatus kInitialized = Ipopt::Solve_Succeeded;
+
 using Ipopt::Index;
 using Ipopt::Number;
 
@@ -392,7 +395,7 @@ class IpoptSolver final : public Optimizer {
     // The trial problem has no Hessian: every hessian= is tried as L-BFGS.
     apply_options(*app->Options(), p, 100, true, true, &said);
     // Options that each pass but cannot run: a trial solve says so.
-    if (app->Initialize("") != Ipopt::Solve_Succeeded)
+    if (app->Initialize("") != kInitialized)
       throw InputError("solver 'ipopt': Ipopt cannot start with these options (" +
                        ipopt_reason(said.str()) + ")");
     Ipopt::SmartPtr<Ipopt::TNLP> trial = new TrialNlp();
@@ -425,6 +428,7 @@ class IpoptSolver final : public Optimizer {
       double f = INFINITY;
       Ipopt::ApplicationReturnStatus status = Ipopt::Internal_Error;
       int iterations = 0;
+      Nlp::Hessian hessian = Nlp::Hessian::lbfgs;
     };
     auto polish = [&](Nlp::Hessian hessian, long budget) {
       Ipopt::SmartPtr<Nlp> nlp = new Nlp(problem, start, budget, ctx.used, hessian);
@@ -433,9 +437,10 @@ class IpoptSolver final : public Optimizer {
                     hessian == Nlp::Hessian::lbfgs);
       // Initialize(""): no ipopt.opt read from the current folder (a file
       // there would change every run unseen).
-      if (app->Initialize("") != Ipopt::Solve_Succeeded)
+      if (app->Initialize("") != kInitialized)
         throw std::runtime_error("ipopt: initialisation failed");
       Polish out;
+      out.hessian = hessian;
       out.status = app->OptimizeTNLP(nlp);
       if (nlp->error_) std::rethrow_exception(nlp->error_);
       out.x = nlp->final_x_;
@@ -498,6 +503,14 @@ class IpoptSolver final : public Optimizer {
     else
       out.status = Status::failed;
     out.message = msg;
+    auto record = std::make_shared<IpoptRecord>();
+    for (const Polish& t : tries)
+      record->solves.push_back({t.hessian == Nlp::Hessian::bfgs          ? "bfgs"
+                                : t.hessian == Nlp::Hessian::differences ? "differences"
+                                                                         : "lbfgs",
+                                status_name(t.status), t.iterations, t.f});
+    record->kept = static_cast<int>(pick) - 1;
+    out.report = std::move(record);
     return out;
   }
 };

@@ -1,8 +1,25 @@
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "armplan/optimizers/registry.hpp"
 
 namespace armplan {
+
+// What an Ipopt run did (Result::report): each solve from the start, in
+// order (hessian=auto: the dense BFGS, then L-BFGS where BFGS ended
+// unsolved or without a verified improvement), and which answer was kept.
+struct IpoptSolve {
+  std::string hessian;  // lbfgs, bfgs or differences
+  std::string status;   // Ipopt's ApplicationReturnStatus, by name
+  int iterations = 0;
+  double f = 0;         // the paper fitness of its final point (+inf: none)
+};
+struct IpoptRecord final : SolverReport {
+  std::vector<IpoptSolve> solves;
+  int kept = -1;  // the solve whose point is the answer; -1: the start was kept
+};
 
 // "ipopt": constrained refinement of a start point (the previous stage's
 // best, else the centre of the bounds) on the smooth constrained form, exact
