@@ -3,7 +3,7 @@
 # build/python/armplan so that `PYTHONPATH=build/python python3` imports it,
 # and installed by `cmake --install` into P/lib/python3/dist-packages.
 # NO_EXTRAS: no link-time optimization (a minute of serial LTO for a thin wrapper)
-pybind11_add_module(armplan_py NO_EXTRAS module.cpp)
+pybind11_add_module(armplan_py NO_EXTRAS module.cpp problem_bindings.cpp solver_bindings.cpp)
 set_target_properties(armplan_py PROPERTIES OUTPUT_NAME _core
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/armplan)
 target_include_directories(armplan_py PRIVATE ${PROJECT_SOURCE_DIR}/src)

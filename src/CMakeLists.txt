@@ -75,7 +75,7 @@ if(ARMPLAN_WITH_MPI)
 else()
   set(ARMPLAN_MPI_SOURCE runner/no_mpi.cpp)
 endif()
-armplan_library(runner runner/runner.cpp ${ARMPLAN_MPI_SOURCE})
+armplan_library(runner runner/runner.cpp runner/worker.cpp ${ARMPLAN_MPI_SOURCE})
 target_link_libraries(armplan_runner PUBLIC armplan::bench
   PRIVATE armplan::solvers armplan::io armplan::util Threads::Threads)
 if(ARMPLAN_WITH_MPI)

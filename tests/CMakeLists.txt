@@ -22,21 +22,29 @@ target_compile_definitions(simd_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURC
 target_compile_definitions(gradient_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(scenario_test armplan::trajectory armplan::io armplan::suite)
 armplan_test(ga_test armplan::solvers armplan::trajectory)
-armplan_test(cli_test armplan::trajectory armplan::io armplan::suite)
-target_compile_definitions(cli_test PRIVATE
-  ARMPLAN_EXE="$<TARGET_FILE:armplan>"
-  ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(cli_test armplan)
+foreach(t cli_test bad_inputs_test)
+  armplan_test(${t} armplan::trajectory armplan::io armplan::suite)
+  target_compile_definitions(${t} PRIVATE
+    ARMPLAN_EXE="$<TARGET_FILE:armplan>"
+    ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${t} armplan)
+endforeach()
 target_compile_definitions(scenario_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(solvers_test armplan::solvers armplan::trajectory armplan::bench armplan::solution)
-# The suite's references file (an oracle of the hybrid's test).
-target_compile_definitions(solvers_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-armplan_test(exchange_test armplan::solvers armplan::trajectory NLopt::nlopt)
+foreach(t solvers_test chain_test log_test hybrid_test hybrid_limits_test)
+  armplan_test(${t} armplan::solvers armplan::trajectory armplan::bench armplan::solution)
+  # The suite's references file (an oracle of the hybrid's tests).
+  target_compile_definitions(${t} PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+foreach(t exchange_test limits_test)
+  armplan_test(${t} armplan::solvers armplan::trajectory NLopt::nlopt)
+endforeach()
 armplan_test(pareto_test armplan::app armplan::solvers armplan::trajectory)
-armplan_test(bench_test armplan::runner armplan::bench armplan::trajectory)
-target_compile_definitions(bench_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  ARMPLAN_EXE="$<TARGET_FILE:armplan>")
-add_dependencies(bench_test armplan)
+foreach(t bench_test bench_folder_test references_test)
+  armplan_test(${t} armplan::runner armplan::bench armplan::trajectory)
+  target_compile_definitions(${t} PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ARMPLAN_EXE="$<TARGET_FILE:armplan>")
+  add_dependencies(${t} armplan)
+endforeach()
 armplan_test(plot_test armplan::runner armplan::app armplan::bench armplan::trajectory)
 target_compile_definitions(plot_test PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 armplan_test(suite_test armplan::trajectory armplan::io armplan::suite)

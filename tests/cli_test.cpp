@@ -6,6 +6,7 @@
 #include "armplan/io/scenario_yaml.hpp"
 #include "armplan/trajectory/scenario.hpp"
 
+#include "cli_util.hpp"
 #include "test_util.hpp"
 
 #include <nlohmann/json.hpp>
@@ -19,40 +20,7 @@
 namespace fs = std::filesystem;
 using armplan::testing_util::slurp;
 
-namespace {
-
-struct CmdRun {
-  int code;
-  std::string out, err;
-};
-
-CmdRun run_armplan_in(const std::string& prefix, const std::string& args);
-CmdRun run_armplan(const std::string& args) { return run_armplan_in("", args); }
-
-CmdRun run_armplan_in(const std::string& prefix, const std::string& args) {
-  static int counter = 0;
-  const fs::path dir = armplan::testing_util::temp_root("cli");
-  fs::create_directories(dir);
-  const fs::path o = dir / ("o" + std::to_string(counter)), e = dir / ("e" + std::to_string(counter));
-  ++counter;
-  const std::string cmd =
-      prefix + std::string(ARMPLAN_EXE) + " " + args + " >" + o.string() + " 2>" + e.string();
-  const int status = std::system(cmd.c_str());
-  return {WEXITSTATUS(status), slurp(o), slurp(e)};
-}
-
-fs::path fresh(const std::string& name) { return armplan::testing_util::fresh_path("cli", name); }
-
-int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
-
-void expect_clean_error(const CmdRun& r, const std::string& needle, const fs::path& out) {
-  EXPECT_NE(r.code, 0) << needle;
-  EXPECT_EQ(lines(r.err), 1) << r.err;
-  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(out)) << "partial output left in " << out;
-}
-
-}  // namespace
+using namespace armplan::testing_util;
 
 TEST(Cli, SolveWritesSolutionAndTrajectory) {
   const fs::path out = fresh("solve");
@@ -541,64 +509,3 @@ TEST(Cli, ReadOnlyOutputs) {
 
 // The catalogue of bad inputs (tests/bad-inputs/README.md): every case gives
 // exactly its one line, its exit status, nothing on stdout and no output.
-namespace {
-
-std::string trim(const std::string& t) {
-  const size_t a = t.find_first_not_of(' '), b = t.find_last_not_of(' ');
-  return a == std::string::npos ? std::string() : t.substr(a, b - a + 1);
-}
-
-std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-  for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
-    s.replace(at, from.size(), to);
-  return s;
-}
-
-}  // namespace
-
-TEST(BadInputs, ScenarioCatalogue) {
-  const fs::path dir = fs::path(ARMPLAN_SOURCE_DIR) / "tests" / "bad-inputs" / "scenarios";
-  int cases = 0;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    if (e.path().extension() != ".yaml") continue;
-    ++cases;
-    const std::string file = e.path().string();
-    std::ifstream in(file, std::ios::binary);
-    std::string first;
-    std::getline(in, first);
-    const std::string head = "# expect ";
-    ASSERT_EQ(first.rfind(head, 0), 0u) << file << ": no '# expect EXIT: MESSAGE' line";
-    const size_t colon = first.find(':', head.size());
-    const int code = std::stoi(first.substr(head.size(), colon - head.size()));
-    const std::string message = replace_all(first.substr(colon + 2), "{file}", file);
-    const fs::path out = fresh("bad-" + e.path().stem().string());
-    const CmdRun r =
-        run_armplan("solve --scenario " + file + " --solver random --budget 2 --out " + out.string());
-    EXPECT_EQ(r.code, code) << file;
-    EXPECT_EQ(r.err, message + "\n") << file;
-    EXPECT_EQ(r.out, "") << file;
-    EXPECT_FALSE(fs::exists(out)) << file << ": partial output";
-  }
-  EXPECT_GE(cases, 40);
-}
-
-TEST(BadInputs, CommandCatalogue) {
-  std::ifstream in(fs::path(ARMPLAN_SOURCE_DIR) / "tests" / "bad-inputs" / "commands.txt");
-  std::string line;
-  int cases = 0;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    const size_t a = line.find(" | "), b = line.find(" | ", a + 3);
-    ASSERT_NE(b, std::string::npos) << line;
-    ++cases;
-    const int code = std::stoi(line.substr(0, a));
-    const fs::path out = fresh("cmd-" + std::to_string(cases));
-    const std::string args = replace_all(trim(line.substr(a + 3, b - a - 3)), "{out}", out.string());
-    const CmdRun r = run_armplan(args);
-    EXPECT_EQ(r.code, code) << args;
-    EXPECT_EQ(r.err, replace_all(line.substr(b + 3), "{out}", out.string()) + "\n") << args;
-    EXPECT_EQ(r.out, "") << args;
-    EXPECT_FALSE(fs::exists(out)) << args << ": partial output";
-  }
-  EXPECT_GE(cases, 10);
-}

@@ -320,6 +320,175 @@ void revive_lost(std::vector<Rank>& ranks, double rank_timeout_s, std::ostream& 
   }
 }
 
+// Rank 0's state while it schedules: the session, the queue of jobs, the
+// ranks and what each was given.
+class Leader {
+ public:
+  Leader(detail::Session& s, int size, std::ostream& progress)
+      : s_(s), c_(s.c), size_(size), progress_(progress), losses_(s.jobs.size(), 0),
+        ranks_(static_cast<size_t>(size)), t0_(Clock::now()) {
+    for (size_t i = 0; i < s.jobs.size(); ++i) queue_.push_back(i);
+    for (Rank& r : ranks_) r.heard = t0_;
+  }
+
+  std::vector<Rank>& ranks() { return ranks_; }
+
+  // Runs every job on the ranks and on rank 0's own lane `local`; throws
+  // on a rank's error or a result of a run it was not given (the caller
+  // ends the job then, without waiting for the local lane).
+  void schedule(detail::Progress& bar, LocalLane& local) {
+    bool local_busy = false;
+    while (true) {
+      receive_messages(bar);
+      if (local_busy) {
+        if (auto done = local.take()) {
+          s_.append(std::move(done->second));
+          local_busy = false;
+          bar.finished_one();
+        }
+      }
+      check_silent_ranks();
+      hand_out();
+      if (!local_busy && !queue_.empty()) {
+        local.start(queue_.front(), s_.jobs[queue_.front()]);
+        queue_.pop_front();
+        local_busy = true;
+      }
+      if (!busy(local_busy)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+
+ private:
+  std::string job_json(size_t i) const {
+    const Job& j = s_.jobs[i];
+    return nlohmann::json{{"i", i}, {"scenario", j.scenario}, {"solver", j.solver}, {"seed", j.seed}}.dump();
+  }
+
+  // A rank given up on: its run re-queued once (a timeout's run is
+  // recorded as such: it would recur), the event written.
+  void give_up(int r, const std::string& why, bool timed_out) {
+    Rank& rank = ranks_[static_cast<size_t>(r)];
+    const bool had_job = rank.state == Rank::busy;
+    rank.state = Rank::lost;
+    rank.place.rank = r;
+    g_lost_ranks.push_back(rank.place);
+    nlohmann::ordered_json e = {{"event", "rank lost"}, {"rank", r}, {"why", why},
+                                {"after_s", since(t0_)}};
+    if (had_job) {
+      const size_t i = rank.job;
+      const Job& j = s_.jobs[i];
+      e["scenario"] = j.scenario;
+      e["solver"] = j.solver;
+      e["seed"] = j.seed;
+      const bool requeue = !timed_out && losses_[i]++ == 0;
+      e["requeued"] = requeue;
+      if (requeue)
+        queue_.push_front(i);
+      else
+        s_.append(detail::lost_run(j, c_, (timed_out ? "timeout: " : "lost: ") + why, since(rank.job_start)));
+    }
+    s_.event(e);
+    progress_ << "\nrank " << r << " lost: " << why
+              << (had_job ? (e["requeued"].get<bool>() ? "; its run is re-queued" : "; its run is recorded as lost")
+                          : std::string())
+              << "\n";
+  }
+
+  void receive_messages(detail::Progress& bar) {
+    while (const std::optional<MPI_Status> st = probe(MPI_ANY_SOURCE)) {
+      const std::string text = receive(*st);
+      Rank& rank = ranks_[static_cast<size_t>(st->MPI_SOURCE)];
+      if (rank.state == Rank::lost) {  // a late word of a rank given up on: not used
+        rank.spoke = true;
+        continue;
+      }
+      rank.heard = Clock::now();
+      switch (st->MPI_TAG) {
+        case kReady: {
+          const nlohmann::json j = nlohmann::json::parse(text);
+          rank.place.host = j.at("host").get<std::string>();
+          rank.place.pid = j.at("pid").get<long>();
+          rank.state = Rank::idle;
+          break;
+        }
+        case kResult: {
+          const size_t nl = text.find('\n');
+          const size_t i = std::stoul(text.substr(0, nl));
+          if (rank.state != Rank::busy || i != rank.job)
+            throw std::runtime_error("rank " + std::to_string(st->MPI_SOURCE) +
+                                     " sent a result of a run it was not given");
+          s_.append(run_from_json(nlohmann::json::parse(text.substr(nl + 1))));
+          rank.state = Rank::idle;
+          bar.finished_one();
+          break;
+        }
+        case kError: {
+          const nlohmann::json e = nlohmann::json::parse(text);
+          const Job& j = s_.jobs[e.at("i").get<size_t>()];
+          throw std::runtime_error("rank " + std::to_string(st->MPI_SOURCE) + ", " + j.scenario +
+                                   " / " + j.solver + " / seed " + std::to_string(j.seed) + ": " +
+                                   e.at("what").get<std::string>());
+        }
+        default:  // kBeat
+          break;
+      }
+    }
+  }
+
+  // Silent or stuck ranks are given up on.
+  void check_silent_ranks() {
+    for (int r = 1; r < size_; ++r) {
+      const Rank& rank = ranks_[static_cast<size_t>(r)];
+      if (rank.state == Rank::lost) continue;
+      std::ostringstream why;
+      why.precision(3);
+      if (since(rank.heard) > c_.rank_timeout_s) {
+        why << "no word from rank " << r << " for " << since(rank.heard) << " s (--rank-timeout "
+            << c_.rank_timeout_s << ")";
+        give_up(r, why.str(), false);
+      } else if (rank.state == Rank::busy && c_.timeout_s > 0 &&
+                 since(rank.job_start) > c_.timeout_s + c_.rank_timeout_s) {
+        // Its worker process would have been killed at --timeout: the run
+        // is in the rank itself, which cannot be stopped from here.
+        why << "its run passed --timeout " << c_.timeout_s << " s by more than --rank-timeout "
+            << c_.rank_timeout_s << " s";
+        give_up(r, why.str(), true);
+      }
+    }
+  }
+
+  // Work for every idle rank.
+  void hand_out() {
+    for (int r = 1; r < size_ && !queue_.empty(); ++r) {
+      Rank& rank = ranks_[static_cast<size_t>(r)];
+      if (rank.state != Rank::idle) continue;
+      rank.job = queue_.front();
+      queue_.pop_front();
+      rank.state = Rank::busy;
+      rank.job_start = Clock::now();
+      send(r, kJob, job_json(rank.job));
+    }
+  }
+
+  bool busy(bool local_busy) const {
+    bool b = local_busy || !queue_.empty();
+    for (int r = 1; r < size_; ++r)
+      b = b || ranks_[static_cast<size_t>(r)].state == Rank::busy ||
+          ranks_[static_cast<size_t>(r)].state == Rank::starting;
+    return b;
+  }
+
+  detail::Session& s_;
+  const Config& c_;
+  const int size_;
+  std::ostream& progress_;
+  std::deque<size_t> queue_;
+  std::vector<int> losses_;
+  std::vector<Rank> ranks_;
+  const Clock::time_point t0_;
+};
+
 // Rank 0: the scheduler and the only writer.
 int lead(const Config& config, int size, std::ostream& progress) {
   std::unique_ptr<detail::Session> session;
@@ -337,139 +506,12 @@ int lead(const Config& config, int size, std::ostream& progress) {
     throw;
   }
   detail::Session& s = *session;
-  const Config& c = s.c;
-  std::deque<size_t> queue;
-  for (size_t i = 0; i < s.jobs.size(); ++i) queue.push_back(i);
-  std::vector<int> losses(s.jobs.size(), 0);
-  std::vector<Rank> ranks(static_cast<size_t>(size));
-  const auto t0 = Clock::now();
-  for (Rank& r : ranks) r.heard = t0;
-  auto job_json = [&](size_t i) {
-    const Job& j = s.jobs[i];
-    return nlohmann::json{{"i", i}, {"scenario", j.scenario}, {"solver", j.solver}, {"seed", j.seed}}.dump();
-  };
-  auto give_up = [&](int r, const std::string& why, bool timed_out) {
-    Rank& rank = ranks[static_cast<size_t>(r)];
-    const bool had_job = rank.state == Rank::busy;
-    rank.state = Rank::lost;
-    rank.place.rank = r;
-    g_lost_ranks.push_back(rank.place);
-    nlohmann::ordered_json e = {{"event", "rank lost"}, {"rank", r}, {"why", why},
-                                {"after_s", since(t0)}};
-    if (had_job) {
-      const size_t i = rank.job;
-      const Job& j = s.jobs[i];
-      e["scenario"] = j.scenario;
-      e["solver"] = j.solver;
-      e["seed"] = j.seed;
-      // A timeout is the run's own doing and would recur: recorded, not re-queued.
-      const bool requeue = !timed_out && losses[i]++ == 0;
-      e["requeued"] = requeue;
-      if (requeue)
-        queue.push_front(i);
-      else
-        s.append(detail::lost_run(j, c, (timed_out ? "timeout: " : "lost: ") + why, since(rank.job_start)));
-    }
-    s.event(e);
-    progress << "\nrank " << r << " lost: " << why
-             << (had_job ? (e["requeued"].get<bool>() ? "; its run is re-queued" : "; its run is recorded as lost")
-                         : std::string())
-             << "\n";
-  };
-
+  Leader leader(s, size, progress);
   {
     detail::Progress bar(progress, s.jobs.size());
-    LocalLane local(c, s.p);
-    bool local_busy = false;
+    LocalLane local(s.c, s.p);
     try {
-      while (true) {
-        // Messages.
-        while (const std::optional<MPI_Status> st = probe(MPI_ANY_SOURCE)) {
-          const std::string text = receive(*st);
-          Rank& rank = ranks[static_cast<size_t>(st->MPI_SOURCE)];
-          if (rank.state == Rank::lost) {  // a late word of a rank given up on: not used
-            rank.spoke = true;
-            continue;
-          }
-          rank.heard = Clock::now();
-          switch (st->MPI_TAG) {
-            case kReady: {
-              const nlohmann::json j = nlohmann::json::parse(text);
-              rank.place.host = j.at("host").get<std::string>();
-              rank.place.pid = j.at("pid").get<long>();
-              rank.state = Rank::idle;
-              break;
-            }
-            case kResult: {
-              const size_t nl = text.find('\n');
-              const size_t i = std::stoul(text.substr(0, nl));
-              if (rank.state != Rank::busy || i != rank.job)
-                throw std::runtime_error("rank " + std::to_string(st->MPI_SOURCE) +
-                                         " sent a result of a run it was not given");
-              s.append(run_from_json(nlohmann::json::parse(text.substr(nl + 1))));
-              rank.state = Rank::idle;
-              bar.finished_one();
-              break;
-            }
-            case kError: {
-              const nlohmann::json e = nlohmann::json::parse(text);
-              const Job& j = s.jobs[e.at("i").get<size_t>()];
-              throw std::runtime_error("rank " + std::to_string(st->MPI_SOURCE) + ", " + j.scenario +
-                                       " / " + j.solver + " / seed " + std::to_string(j.seed) + ": " +
-                                       e.at("what").get<std::string>());
-            }
-            default:  // kBeat
-              break;
-          }
-        }
-        if (local_busy) {
-          if (auto done = local.take()) {
-            s.append(std::move(done->second));
-            local_busy = false;
-            bar.finished_one();
-          }
-        }
-        // Silent or stuck ranks.
-        for (int r = 1; r < size; ++r) {
-          const Rank& rank = ranks[static_cast<size_t>(r)];
-          if (rank.state == Rank::lost) continue;
-          std::ostringstream why;
-          why.precision(3);
-          if (since(rank.heard) > c.rank_timeout_s) {
-            why << "no word from rank " << r << " for " << since(rank.heard) << " s (--rank-timeout "
-                << c.rank_timeout_s << ")";
-            give_up(r, why.str(), false);
-          } else if (rank.state == Rank::busy && c.timeout_s > 0 &&
-                     since(rank.job_start) > c.timeout_s + c.rank_timeout_s) {
-            // Its worker process would have been killed at --timeout: the run
-            // is in the rank itself, which cannot be stopped from here.
-            why << "its run passed --timeout " << c.timeout_s << " s by more than --rank-timeout "
-                << c.rank_timeout_s << " s";
-            give_up(r, why.str(), true);
-          }
-        }
-        // Work for every idle lane.
-        for (int r = 1; r < size && !queue.empty(); ++r) {
-          Rank& rank = ranks[static_cast<size_t>(r)];
-          if (rank.state != Rank::idle) continue;
-          rank.job = queue.front();
-          queue.pop_front();
-          rank.state = Rank::busy;
-          rank.job_start = Clock::now();
-          send(r, kJob, job_json(rank.job));
-        }
-        if (!local_busy && !queue.empty()) {
-          local.start(queue.front(), s.jobs[queue.front()]);
-          queue.pop_front();
-          local_busy = true;
-        }
-        bool busy = local_busy || !queue.empty();
-        for (int r = 1; r < size; ++r)
-          busy = busy || ranks[static_cast<size_t>(r)].state == Rank::busy ||
-                 ranks[static_cast<size_t>(r)].state == Rank::starting;
-        if (!busy) break;
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
-      }
+      leader.schedule(bar, local);
     } catch (const std::exception& e) {
       // Runs are in flight here and on other ranks: the job ends now (the
       // local lane is not waited for); what finished is in runs.jsonl.
@@ -479,13 +521,13 @@ int lead(const Config& config, int size, std::ostream& progress) {
       MPI_Abort(MPI_COMM_WORLD, 1);
     }
   }
-  revive_lost(ranks, c.rank_timeout_s, progress);
+  std::vector<Rank>& ranks = leader.ranks();
+  revive_lost(ranks, s.c.rank_timeout_s, progress);
   for (int r = 1; r < size; ++r)
     if (ranks[static_cast<size_t>(r)].state == Rank::idle)
       send(r, kStop, !g_lost_ranks.empty() && recovery() ? "exit" : "finalize");
   return detail::close_session(s, progress);
 }
-
 }  // namespace
 
 int run_mpi(const Config& config, std::ostream& progress) {

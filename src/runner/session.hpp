@@ -50,6 +50,9 @@ RunRecord run_job(const Config& c, Prepared& p, const Job& j, bool in_worker);
 
 // A record for a run lost with its worker (status says how); no result.
 RunRecord lost_run(const Job& j, const Config& c, const std::string& status, double wall);
+// The run in a worker process of its own (Config::worker); a signal, a
+// timeout or a broken record is a lost run (status crashed/timeout/lost).
+RunRecord execute_in_worker(const Config& c, const Job& job);
 
 struct Session {
   Config c;
