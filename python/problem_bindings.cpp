@@ -90,7 +90,9 @@ void bind_problem(py::module_& m) {
              if (!(max_alpha >= 1 && std::isfinite(max_alpha)))
                throw InputError("within_limits: max_alpha must be a finite number >= 1, got " +
                                 std::to_string(max_alpha));
-             const Problem::Retimed r = p.get().within_limits(x.data(), max_alpha);
+             const Retimable* retimable = capability<Retimable>(p.get());
+             const Retimable::Retimed r =
+                 retimable ? retimable->within_limits(x.data(), max_alpha) : Retimable::Retimed{};
              if (r.x.empty()) return py::none();
              return py::make_tuple(to_array(r.x), r.alpha);
            },

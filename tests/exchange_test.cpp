@@ -1,5 +1,5 @@
 // The exchange method for the semi-infinite torque and clearance constraints
-// (Problem::exchange, TrajectoryProblem::exchange_points, the rounds in
+// (SemiInfinite::exchange, TrajectoryProblem::exchange_points, the rounds in
 // Optimizer::minimize): on a constructed case whose sampled optimum fails the
 // dense check, the points added are the dense grid's worst ones (checked by a
 // brute-force scan written here: link positions by forward kinematics, the
@@ -127,7 +127,8 @@ TEST(Exchange, EveryCallOfAViewIsChargedToItsOwner) {
   const std::vector<double>& x = sampled_optimum();
   const std::unique_ptr<Problem> view = p.exchange(x.data(), false);
   ASSERT_TRUE(view);
-  const std::unique_ptr<Problem> second = view->exchange(x.data(), false);  // nothing new at x
+  const std::unique_ptr<Problem> second =
+      capability<SemiInfinite>(*view)->exchange(x.data(), false);  // nothing new at x
   EXPECT_FALSE(second);
   EvaluationLog log(100);
   const EvalCounts before = p.counts();
@@ -192,7 +193,7 @@ TEST(Exchange, RepolishPassesTheDenseCheckWithoutAMargin) {
   EXPECT_LT(rs.calls.total(), r.calls.total());
 }
 
-// Sharing rows between runs (Problem::with_rows_of, the hybrid): the view
+// Sharing rows between runs (SemiInfinite::with_rows_of, the hybrid): the view
 // made of other views has the union of their points, its rounds start at 0
 // again, its rows are those views' rows at the same instants, and a run on
 // it nested in a run on the problem (its exchange rounds included) is
@@ -230,7 +231,7 @@ TEST(Exchange, SharedRowsAreTheUnionAndEveryCallIsCountedOnce) {
     ASSERT_LT(i, pts.size());  // the exact points contain the loose ones
     for (int r = 0; r < per; ++r) EXPECT_EQ(cb[base + j * per + r], ce[base + i * per + r]);
   }
-  EXPECT_FALSE(both->with_rows_of({loose.get()}, {}, 0));  // nothing new
+  EXPECT_FALSE(capability<SemiInfinite>(*both)->with_rows_of({loose.get()}, {}, 0));  // nothing new
   EXPECT_FALSE(p.with_rows_of({}, {}, 0));
   const TrajectoryProblem other(coarse(2000, 10));
   EXPECT_THROW(other.with_rows_of({loose.get()}, {}, 0), std::logic_error);

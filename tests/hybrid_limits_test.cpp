@@ -46,7 +46,7 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
   ASSERT_GT(peak(before.x), 1.0 + 1e-6) << "the premise: over a limit; " << before.message;
   ASSERT_TRUE(p.verify(before.x.data()).feasible);
   const Result r = hybrid_with(p, o, {});
-  const Problem::Retimed slower = p.within_limits(before.x.data(), 1.01);
+  const Retimable::Retimed slower = p.within_limits(before.x.data(), 1.01);
   ASSERT_FALSE(slower.x.empty());
   EXPECT_EQ(r.x, slower.x) << r.message;
   EXPECT_LE(peak(r.x), 1.0);
@@ -63,7 +63,7 @@ TEST(Hybrid, AnswerOverATorqueLimitIsSlowedUntilItKeepsIt) {
 // which would replace it, the answer is over
 // by about 1e-5 and within_limits finds no factor, the premise, checked;
 // gravity holds its peak) is solved once more by SLSQP's exact rounds on the
-// tightened view (Problem::tightened). The answer keeps every limit on the
+// tightened view (SemiInfinite::tightened). The answer keeps every limit on the
 // dense grid (scanned here), is verified, is that last stage's, whose calls
 // are all the calls it adds, and its fitness is within 1e-4 relative of the
 // answer before (the limits move by 3e-5).
@@ -119,7 +119,7 @@ TEST(Hybrid, StartOverATorqueLimitIsSlowedIntoTheLimitsFirst) {
   ASSERT_EQ(on.stages.at(0).solver, "ga");
   ASSERT_EQ(on.stages[0].x, x0) << "the premise: the GA keeps its start";
 
-  const Problem::Retimed w = p.within_limits(x0.data(), 1.01);
+  const Retimable::Retimed w = p.within_limits(x0.data(), 1.01);
   ASSERT_EQ(w.x.size(), x0.size());
   ASSERT_GT(w.alpha, 1.0);
   const Layout L = layout_of(p.scenario());

@@ -311,7 +311,7 @@ TEST(Hybrid, CollapsedFirstSegmentOpensTheBasinTheOtherStagesMiss) {
   for (int k = 0; k < 2; ++k) {
     const Result& c = r.stages[k];
     EXPECT_EQ(c.solver, "pagmo:de (collapsed first segment)");
-    for (const Problem::Pin& pin : p.collapsed_start()) EXPECT_EQ(c.x[pin.gene], pin.value);
+    for (const Collapsible::Pin& pin : p.collapsed_start()) EXPECT_EQ(c.x[pin.gene], pin.value);
     EXPECT_LE(c.calls.total(), static_cast<long>(0.08 * 19000));
     EXPECT_GE(c.calls.total(), static_cast<long>(0.08 * 19000) - 15);  // its population's last generation
     EXPECT_LE(r.stages[2].f, c.f);
@@ -390,7 +390,7 @@ TEST(Hybrid, CollapsedSearchRunsAgainWhenItFindsNoFeasiblePoint) {
   EXPECT_TRUE(std::isfinite(p.criteria(second.x.data()).fitness));
   EXPECT_EQ(second.f, p.criteria(second.x.data()).fitness);
   EXPECT_NE(first.x, second.x);
-  for (const Problem::Pin& pin : p.collapsed_start()) {
+  for (const Collapsible::Pin& pin : p.collapsed_start()) {
     EXPECT_EQ(first.x[pin.gene], pin.value);
     EXPECT_EQ(second.x[pin.gene], pin.value);
   }

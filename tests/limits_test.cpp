@@ -101,7 +101,7 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
     return r;
   };
   ASSERT_GT(peak(opt), 1.0 + 1e-2) << "the premise: over a limit";
-  const Problem::Retimed r = q.within_limits(opt.data(), 1.1);
+  const Retimable::Retimed r = q.within_limits(opt.data(), 1.1);
   ASSERT_FALSE(r.x.empty());
   EXPECT_GT(r.alpha, 1.0);
   EXPECT_LE(r.alpha, 1.1);
@@ -116,7 +116,7 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
   EXPECT_NEAR(after.fitness - (before.fitness - lower.weights[0] * before.f_ot),
               lower.weights[3] * (r.alpha - 1) * before.t_T, 1e-9);
   // Within the limits already: the point itself.
-  const Problem::Retimed same = q.within_limits(r.x.data(), 1.1);
+  const Retimable::Retimed same = q.within_limits(r.x.data(), 1.1);
   EXPECT_EQ(same.x, r.x);
   EXPECT_EQ(same.alpha, 1.0);
   // Not allowed to slow down enough: nothing.
@@ -129,7 +129,7 @@ TEST(Retime, WithinLimitsIsTheSmallestSlowingThatKeepsTheLimits) {
   EXPECT_TRUE(TrajectoryProblem(weak).within_limits(opt.data(), 2.0).x.empty());
 }
 
-// Problem::tightened (TrajectoryProblem: the torque limits 3e-5 tighter, for
+// SemiInfinite::tightened (TrajectoryProblem: the torque limits 3e-5 tighter, for
 // the hybrid's last solve where an answer is over a limit that no slowing
 // keeps). The construction: the sampled optimum on a robot whose every
 // torque limit is its dense-grid peak / (1 - 1e-5), so the peak ratio is
@@ -204,7 +204,7 @@ TEST(Tightened, TorqueRowsKeepTheMarginAndTheRoundsAddWhereTheyBreakIt) {
   // samples is added; the clearance rows fail alike in both, so the extra
   // ones are torque rows; a joint whose peak is at a sample has its row.)
   EXPECT_GT(tight_rows, plain_rows);
-  const std::unique_ptr<Problem> round = view->exchange(x.data(), true);
+  const std::unique_ptr<Problem> round = capability<SemiInfinite>(*view)->exchange(x.data(), true);
   ASSERT_TRUE(round);
   const auto* tr = dynamic_cast<const TrajectoryProblem*>(round.get());
   ASSERT_TRUE(tr);
@@ -240,7 +240,7 @@ TEST(PinnedGenes, CollapsedStartIsTheStartPostureAndTheViewIsTheProblemCountedOn
     SCOPED_TRACE(name);
     const Scenario s = suite_instance(name);
     const TrajectoryProblem p(s), oracle(s);
-    const std::vector<Problem::Pin> pins = p.collapsed_start();
+    const std::vector<Collapsible::Pin> pins = p.collapsed_start();
     const int n = static_cast<int>(s.start_joints.size());
     ASSERT_EQ(static_cast<int>(pins.size()), n + 1);
     for (int j = 0; j < n; ++j) {

@@ -5,11 +5,11 @@
 
 namespace armplan {
 
-PinnedGenes::PinnedGenes(const Problem& base, std::vector<Pin> pins) : base_(base) {
+PinnedGenes::PinnedGenes(const Problem& base, std::vector<Collapsible::Pin> pins) : base_(base) {
   const int n = base.dimension();
   std::vector<char> is_pinned(n, 0);
   pinned_.assign(n, 0.0);
-  for (const Pin& p : pins) {
+  for (const Collapsible::Pin& p : pins) {
     if (p.gene < 0 || p.gene >= n)
       throw std::invalid_argument("PinnedGenes: gene " + std::to_string(p.gene) + " of " +
                                   std::to_string(n));

@@ -4,12 +4,13 @@
 // gradient and Jacobian), acceptable() and gene names are the problem's at
 // the full point; every call is counted and logged as the problem's too
 // (Problem::charge_to), once. For a global search of a subspace the problem
-// suggests (Problem::collapsed_start), whose answer full() maps back.
+// suggests (Collapsible::collapsed_start), whose answer full() maps back.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "armplan/core/capabilities.hpp"
 #include "armplan/core/problem.hpp"
 
 namespace armplan {
@@ -18,7 +19,7 @@ class PinnedGenes final : public Problem {
  public:
   // Throws std::invalid_argument if a pin's gene is not one of base's, is
   // pinned twice, or its value is outside that gene's bounds.
-  PinnedGenes(const Problem& base, std::vector<Pin> pins);
+  PinnedGenes(const Problem& base, std::vector<Collapsible::Pin> pins);
 
   std::string name() const override;
   int dimension() const override { return static_cast<int>(free_.size()); }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <optional>
 
+#include "armplan/core/capabilities.hpp"
 #include "core/pinned_genes.hpp"
 #include "util/clock.hpp"
 #include "util/rng.hpp"
@@ -71,7 +72,9 @@ struct State {
         max_alpha(std::max(1.0, opts.max_retime)),
         keep_within(c.exact_limits && opts.keep_within),
         fallback_within(c.exact_limits && opts.fallback_within > 0),
-        cap(opts, c.budget, p.dimension()), local(s.local()) {}
+        cap(opts, c.budget, p.dimension()), local(s.local()),
+        semi(capability<SemiInfinite>(p)), retimable(capability<Retimable>(p)),
+        collapsible(capability<Collapsible>(p)) {}
 
   const Problem& problem;
   const RunContext& ctx;
@@ -85,6 +88,11 @@ struct State {
   const bool keep_within, fallback_within;
   CostCap cap;
   const std::unique_ptr<Optimizer> local;  // SLSQP
+  // The problem's capabilities (null: it has none; each stage that needs
+  // one then does nothing).
+  const SemiInfinite* const semi;
+  const Retimable* const retimable;
+  const Collapsible* const collapsible;
   Outcome out;
   HybridRecord rec;
   std::vector<double> best;
@@ -98,6 +106,9 @@ struct State {
   std::uint64_t stream = 1;  // the next local run's k (SeedStream::local)
 
   long left() const { return cap.left(ctx); }
+  Retimable::Retimed within_limits(const std::vector<double>& x, double max_alpha) const {
+    return retimable ? retimable->within_limits(x.data(), max_alpha) : Retimable::Retimed{};
+  }
   const Problem& on() const { return rows ? *rows : problem; }
   std::uint64_t local_seed() { return derive_seed(ctx.seed, SeedStream::local, stream++); }
 
@@ -105,7 +116,7 @@ struct State {
   // first, then paper fitness); whether it is the new best.
   bool consider(const Result& r) {
     if ((keep_within || fallback_within) && r.f < kept_f && static_cast<int>(r.x.size()) == dim &&
-        !problem.within_limits(r.x.data(), 1.0).x.empty()) {
+        !within_limits(r.x, 1.0).x.empty()) {
       kept = r.x;
       kept_f = r.f;
     }
@@ -124,7 +135,8 @@ struct State {
       std::vector<const Problem*> from;
       if (rows) from.push_back(rows.get());
       if (r.view) from.push_back(r.view.get());
-      if (!from.empty()) rows = problem.with_rows_of(from, {best.data(), r.x.data()}, o.row_within);
+      if (!from.empty() && semi)
+        rows = semi->with_rows_of(from, {best.data(), r.x.data()}, o.row_within);
     }
     r.view.reset();  // it refers to `rows` as it was
   }
@@ -167,7 +179,7 @@ class StageScope {
 };
 
 // collapse: a global search of the subspace the problem suggests
-// (Problem::collapsed_start), whose answers (mapped back to whole points)
+// (Collapsible::collapsed_start), whose answers (mapped back to whole points)
 // seed the GA's first population and are the first starts SLSQP refines;
 // its calls come out of the whole budget, a second run's paid by the GA.
 // Returns its answers, best first (none when it did not run).
@@ -175,7 +187,8 @@ std::vector<std::vector<double>> collapse_stage(State& s, long& used) {
   std::vector<std::vector<double>> answers;
   const HybridOptions& o = s.o;
   const long share = static_cast<long>(o.collapse_share * s.ctx.budget);
-  const std::vector<Problem::Pin> pins = s.problem.collapsed_start();
+  const std::vector<Collapsible::Pin> pins =
+      s.collapsible ? s.collapsible->collapsed_start() : std::vector<Collapsible::Pin>{};
   if (share < 2 * o.collapse_population || pins.empty() || static_cast<int>(pins.size()) >= s.dim)
     return answers;
   StageScope scope(s, HybridStage::collapse);
@@ -286,7 +299,7 @@ void niches_stage(State& s, const std::vector<std::vector<double>>& starts) {
       break;
     }
     if (s.o.retime_starts && static_cast<int>(x0.size()) == s.dim && s.left() - s.cap.reserve() >= 2) {
-      const Problem::Retimed w = s.problem.within_limits(x0.data(), s.max_alpha);
+      const Retimable::Retimed w = s.within_limits(x0, s.max_alpha);
       if (!w.x.empty() && w.alpha > 1) {
         Result t;
         t.x = w.x;
@@ -372,7 +385,7 @@ void polish_stages(State& s) {
     s.push(std::move(r), "ipopt");
     s.rec.stages.push_back(scope.done());
   }
-  if (s.ctx.exact_limits && s.left() >= 1 && s.problem.exchange(s.best.data(), true)) {
+  if (s.ctx.exact_limits && s.left() >= 1 && s.semi && s.semi->exchange(s.best.data(), true)) {
     StageScope scope(s, HybridStage::exact);
     Result r = s.local->minimize(s.on(), s.options(&s.best, s.left(), s.local_seed(), true));
     take_exact(s, r);
@@ -406,10 +419,10 @@ void keep_within_stage(State& s) {
 // check's tolerance (uncounted dense scans, no problem call). With
 // max_retime 1 it only says whether the answer keeps the limits. Returns
 // the slowed answer (empty: no slowing up to max_retime keeps the limits).
-Problem::Retimed retime_stage(State& s) {
+Retimable::Retimed retime_stage(State& s) {
   if (!s.ctx.exact_limits) return {};
   StageScope scope(s, HybridStage::retime);
-  const Problem::Retimed slowed = s.problem.within_limits(s.best.data(), s.max_alpha);
+  const Retimable::Retimed slowed = s.within_limits(s.best, s.max_alpha);
   s.rec.max_retime = s.max_alpha;
   if (s.max_alpha > 1) {
     if (slowed.x.empty()) {
@@ -428,19 +441,20 @@ Problem::Retimed retime_stage(State& s) {
 // slowing brings it under (gravity holds the peak, so the dynamic part that
 // a slower traversal scales down is not what exceeds it), SLSQP's exact
 // rounds once more from it, on the view whose limits are tightened just
-// beyond the rounds' precision (Problem::tightened; the trajectory problem:
+// beyond the rounds' precision (SemiInfinite::tightened; the trajectory problem:
 // by 3e-5). Taken if that answer is verified and keeps the limits (itself,
 // or slowed by within_limits). Returns whether the answer keeps them now.
 bool tighten_stage(State& s) {
   if (!(s.o.tighten && s.left() >= 1 && s.problem.acceptable(s.best.data()))) return false;
-  const std::unique_ptr<Problem> tight = s.on().tightened();
+  const SemiInfinite* on_semi = capability<SemiInfinite>(s.on());
+  const std::unique_ptr<Problem> tight = on_semi ? on_semi->tightened() : nullptr;
   if (!tight) return false;
   StageScope scope(s, HybridStage::tighten);
   Result r = s.local->minimize(*tight, s.options(&s.best, s.left(), s.local_seed(), true));
   r.view.reset();  // a view of `tight`
-  const Problem::Retimed k = std::isfinite(r.f) && s.problem.acceptable(r.x.data())
-                                 ? s.problem.within_limits(r.x.data(), s.max_alpha)
-                                 : Problem::Retimed{};
+  const Retimable::Retimed k = std::isfinite(r.f) && s.problem.acceptable(r.x.data())
+                                   ? s.within_limits(r.x, s.max_alpha)
+                                   : Retimable::Retimed{};
   s.rec.tighten_message = r.message;
   if (!k.x.empty()) {
     s.best = k.x;
@@ -519,7 +533,7 @@ class Hybrid final : public Optimizer {
     hops_stage(s);
     polish_stages(s);
     keep_within_stage(s);
-    const Problem::Retimed slowed = retime_stage(s);
+    const Retimable::Retimed slowed = retime_stage(s);
     bool keeps_limits = !slowed.x.empty();
     if (ctx.exact_limits && slowed.x.empty()) keeps_limits = tighten_stage(s);
     if (s.fallback_within && !keeps_limits) fallback_stage(s);

@@ -27,7 +27,7 @@ std::vector<Field> fields() {
        Member{&HybridOptions::cmaes_share}},
       {ParamSpec::real("collapse_share", d.collapse_share, 0, 0.5,
                         "share of the budget for pagmo's DE, before the GA, on the subspace the "
-                        "problem suggests (Problem::collapsed_start: the first segment collapsed, "
+                        "problem suggests (Collapsible::collapsed_start: the first segment collapsed, "
                         "the first via posture at the start's); its best is one of the GA's "
                         "first population; 0: none"),
        Member{&HybridOptions::collapse_share}},
@@ -114,13 +114,13 @@ std::vector<Field> fields() {
       {ParamSpec::integer("tighten", (d.tighten ? 1 : 0), 0, 1,
                            "7. an answer still over a torque limit (no slowing keeps it) is "
                            "solved once more by SLSQP's exact rounds with the limits tightened "
-                           "just beyond the rounds' precision (Problem::tightened), with what "
+                           "just beyond the rounds' precision (SemiInfinite::tightened), with what "
                            "budget is left; 0: never"),
        Member{&HybridOptions::tighten}},
       {ParamSpec::integer("retime_starts", (d.retime_starts ? 1 : 0), 0, 1,
                            "2. a start over a torque limit is first traversed slower by the "
                            "smallest factor up to max_retime that keeps the limits "
-                           "(Problem::within_limits; one call for its fitness), an answer "
+                           "(Retimable::within_limits; one call for its fitness), an answer "
                            "itself and SLSQP's start; 0: never"),
        Member{&HybridOptions::retime_starts}},
       {ParamSpec::integer("keep_within", (d.keep_within ? 1 : 0), 0, 1,
@@ -137,7 +137,7 @@ std::vector<Field> fields() {
       {ParamSpec::real("max_retime", d.max_retime, 1, 2,
                         "6. an answer over a torque limit on the dense grid (within the check's "
                         "tolerance) is traversed slower, by the smallest factor up to this one "
-                        "that keeps the limits (Problem::within_limits); 1: never"),
+                        "that keeps the limits (Retimable::within_limits); 1: never"),
        Member{&HybridOptions::max_retime}},
   };
 }

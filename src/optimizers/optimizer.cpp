@@ -1,5 +1,7 @@
 #include "armplan/optimizers/optimizer.hpp"
 
+#include "armplan/core/capabilities.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -148,9 +150,11 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
   if (x.empty()) return;
   // First rows where x fails the dense check, then, once it passes, where it
   // still exceeds a limit by less than the check's tolerance.
+  const SemiInfinite* semi = capability<SemiInfinite>(problem);
+  if (!semi) return;  // no constraints between the samples
   bool exact = problem.acceptable(x.data());
   if (exact && !ctx.exact_limits) return;
-  std::unique_ptr<Problem> view = problem.exchange(x.data(), exact);
+  std::unique_ptr<Problem> view = semi->exchange(x.data(), exact);
   if (!view) return;  // nothing between the samples to add
   // The best answer so far (verified first, then paper fitness: counted calls).
   std::vector<double> best = out.x;
@@ -167,7 +171,8 @@ void Optimizer::exchange_rounds(const Problem& problem, const RunContext& ctx,
     } else {
       exact = exact || passed;
       if (exact && !ctx.exact_limits) break;
-      next = current->exchange(x.data(), exact);
+      const SemiInfinite* current_semi = capability<SemiInfinite>(*current);
+      if (current_semi) next = current_semi->exchange(x.data(), exact);
     }
     if (!next) break;
     view = std::move(next);

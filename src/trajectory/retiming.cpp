@@ -14,7 +14,7 @@ std::vector<double> TrajectoryProblem::time_scaled(const double* x, double alpha
   return y;
 }
 
-Problem::Retimed TrajectoryProblem::within_limits(const double* x, double max_alpha) const {
+Retimable::Retimed TrajectoryProblem::within_limits(const double* x, double max_alpha) const {
   const Verification v = verify(x);
   if (!v.reachable || !(v.min_clearance >= scenario_.clearance_tolerance - kContinuousClearanceSlack))
     return {};

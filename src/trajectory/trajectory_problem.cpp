@@ -153,7 +153,7 @@ double TrajectoryProblem::evaluate_penalized(const double* x, Score* score) cons
   return 1e3 + c.f_f + 1e3 * c.penetration;
 }
 
-std::vector<Problem::Pin> TrajectoryProblem::collapsed_start() const {
+std::vector<Collapsible::Pin> TrajectoryProblem::collapsed_start() const {
   if (layout_.via_points < 1) return {};
   std::vector<Pin> pins;
   for (int j = 0; j < layout_.joints; ++j) {

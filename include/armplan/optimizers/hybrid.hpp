@@ -4,7 +4,7 @@
 // (docs/hybrid.md has the table of stages and parameters):
 //
 //   collapse     pagmo's DE on the subspace the problem suggests
-//                (Problem::collapsed_start: the first segment collapsed)
+//                (Collapsible::collapsed_start: the first segment collapsed)
 //   ga           the paper's GA, seeded with the collapse's best
 //   cmaes        pagmo's IPOP-CMA-ES from its own random populations
 //   niches       SLSQP from the CMA-ES champions, then the GA archive's niches,

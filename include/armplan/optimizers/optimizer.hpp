@@ -11,7 +11,7 @@
 // solver's run() (for a local solver of the smooth form's constraints whose
 // answer fails the problem's dense check, again on the problem's exchange()
 // views, from the answer, within the same budget: the exchange method for
-// semi-infinite constraints, Problem::exchange), and fills the result from
+// semi-infinite constraints, SemiInfinite::exchange), and fills the result from
 // the log: counts by kind,
 // history at the exact call of each improvement, f (the paper fitness of x,
 // scored uncounted), `infeasible` when f is not finite. Solvers implement
@@ -106,7 +106,7 @@ struct Result {
   std::vector<std::vector<double>> candidates;
   std::vector<Result> stages;  // for a chained run: one result per stage
   // The exchange method's last view (its rows added between the samples,
-  // Problem::exchange), null if the run made none: for a later run on
+  // SemiInfinite::exchange), null if the run made none: for a later run on
   // problem.with_rows_of (the hybrid shares its runs' rows). It is charged
   // to the problem the run was given: use it only while that lives.
   std::shared_ptr<const Problem> view;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "armplan/core/capabilities.hpp"
 #include "armplan/core/problem.hpp"
 #include "armplan/trajectory/simd_arch.hpp"
 #include "armplan/trajectory/scenario.hpp"
@@ -107,7 +108,10 @@ struct WorstConstraint {
   double value = -std::numeric_limits<double>::infinity();
 };
 
-class TrajectoryProblem final : public Problem {
+class TrajectoryProblem final : public Problem,
+                                public SemiInfinite,
+                                public Retimable,
+                                public Collapsible {
  public:
   // `scenario` must have passed validate().
   explicit TrajectoryProblem(Scenario scenario);
@@ -125,7 +129,7 @@ class TrajectoryProblem final : public Problem {
   ConstraintLayout constraint_layout() const;
   const std::vector<ConstraintPoint>& added_points() const { return points_; }
 
-  // The exchange method (Problem::exchange): the instants where x is worst,
+  // The exchange method (SemiInfinite::exchange): the instants where x is worst,
   // and a view of this problem with the smooth form's torque and clearance
   // rows added at them (and at the points this problem had), every
   // clearance row's margin raised by kExchangeClearanceMargin.
@@ -145,19 +149,19 @@ class TrajectoryProblem final : public Problem {
   std::unique_ptr<Problem> with_rows_of(const std::vector<const Problem*>& from,
                                         const std::vector<const double*>& near,
                                         double within) const override;
-  // Problem::within_limits: the peak torque ratio of verify() at most 1.
+  // Retimable::within_limits: the peak torque ratio of verify() at most 1.
   Retimed within_limits(const double* x, double max_alpha) const override;
   // x's path traversed alpha times slower: every segment time times alpha,
   // every via velocity over it (the trajectory q(t / alpha): the scheme's
   // polynomials are fixed by positions, velocities and accelerations at
   // their ends, which scale alike). Empty if a gene leaves its bounds.
   std::vector<double> time_scaled(const double* x, double alpha) const;
-  // Problem::tightened: the torque limits tightened by kTightenedTorqueMargin
+  // SemiInfinite::tightened: the torque limits tightened by kTightenedTorqueMargin
   // (smooth.torque_margin m becomes 1 - (1 - m)(1 - kTightenedTorqueMargin)),
   // the same added points and round, and exchange_points measures |tau_i|
   // against the tightened limit; the same scenario otherwise.
   std::unique_ptr<Problem> tightened() const override;
-  // Problem::collapsed_start: the first via point's angles (genes 0 .. n-1)
+  // Collapsible::collapsed_start: the first via point's angles (genes 0 .. n-1)
   // pinned at the start posture, the first segment time at its lower bound;
   // none if a start angle is outside the via angles' bounds.
   std::vector<Pin> collapsed_start() const override;
