@@ -11,6 +11,7 @@
 //   solution/    solution.json and trajectory.csv
 #pragma once
 
+#include "armplan/core/capabilities.hpp"
 #include "armplan/core/evaluation_log.hpp"
 #include "armplan/core/input_error.hpp"
 #include "armplan/core/problem.hpp"

@@ -180,6 +180,150 @@ enum : int { kQdf, kQddf, kJerkf, kRx, kRy, kKx, kKy, kWx, kWy, kTravel, kKphi, 
 enum : int { kBux, kBuy, kPux, kPuy, kLink };
 inline constexpr int kBlock = 8;  // samples per block
 
+// What the scalar pass carries from sample to sample, and a sample's joints.
+struct Scratch {
+  double *qs = nullptr, *ax = nullptr, *ay = nullptr, *pxs = nullptr, *pys = nullptr;
+  double* q_prev = nullptr;
+  double tip_prev_x = 0.0, tip_prev_y = 0.0;
+};
+
+// The scalars of sample k of segment sg, as the value code computes them,
+// into its row `at` of the block's tape; qs, ax, ay, pxs, pys its joints'
+// angles, accelerations and end points, q_prev and tip_prev_* the sample
+// before's (updated for the next).
+template <int N>
+[[gnu::always_inline]] inline void sample_scalars(const Input& in, int n, int sg, int k, int s_index,
+                                                  bool quintic, double dur, double e2, double* at,
+                                                  Scratch& sc) {
+  const double* weights = in.weights;
+  double *qs = sc.qs, *ax = sc.ax, *ay = sc.ay, *pxs = sc.pxs, *pys = sc.pys;
+  double* q_prev = sc.q_prev;
+  double& tip_prev_x = sc.tip_prev_x;
+  double& tip_prev_y = sc.tip_prev_y;
+    const bool first = sg == 0 && k == 0;
+    const double frac = static_cast<double>(k) / (in.per_segment - 1);
+    const double t = dur * frac;
+    at[kT] = t;
+    double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
+    for (int l = 0; l < n; ++l) {
+      double* jo = at + kSample + l * kJoint;
+      const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + l) * 6;
+      const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + l) * 5;
+      double q, qd, qdd;
+      if (quintic)
+        Trajectory<double>::joint_polynomial<true>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
+                                                   &qdd);
+      else
+        Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
+                                                    &qdd);
+      qs[l] = q;
+      jo[kQdf] = qd * frac;
+      if (in.dynamics) {
+        const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
+        jo[kQddf] = qdd * frac;
+        jo[kJerkf] = jerk * frac;
+      }
+      // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
+      const double* pos = in.positions + (static_cast<std::ptrdiff_t>(s_index) * n + l) * 2;
+      const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
+      p_x = pos[0];
+      p_y = pos[1];
+      pxs[l] = p_x;
+      pys[l] = p_y;
+      jo[kRx] = r_x;
+      jo[kRy] = r_y;
+      if (in.dynamics) {
+        w += qd;
+        alpha += qdd;
+        const double w2 = w * w;
+        jo[kKx] = w2 * r_y - alpha * r_x;
+        jo[kKy] = -alpha * r_y - w2 * r_x;
+        jo[kWx] = 2.0 * w * r_x;
+        jo[kWy] = 2.0 * w * r_y;
+        a_x += -alpha * r_y - w2 * r_x;
+        a_y += alpha * r_x - w2 * r_y;
+        ax[l] = a_x;
+        ay[l] = a_y;
+      }
+    }
+    // The objective: joint travel and the tip's path (smoothed).
+    if (!first) {
+      for (int l = 0; l < n; ++l) {
+        const double dd = qs[l] - q_prev[l];
+        at[kSample + l * kJoint + kTravel] = weights[1] * dd / std::sqrt(dd * dd + e2);
+      }
+      const double dx = pxs[n - 1] - tip_prev_x, dy = pys[n - 1] - tip_prev_y;
+      const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
+      at[kBx] = b * dx;
+      at[kBy] = b * dy;
+    }
+    if (in.dynamics) {
+      // The backward pass: the torque rows' factors.
+      double f_x = 0.0, f_y = 0.0, torque = 0.0;
+      for (int l = n - 1; l >= 0; --l) {
+        double* jo = at + kSample + l * kJoint;
+        const double m = in.masses[l];
+        f_x += m * ax[l];
+        f_y += m * ay[l];
+        torque += jo[kRx] * f_y - jo[kRy] * f_x;
+        jo[kKphi] = -jo[kRy] * f_y - jo[kRx] * f_x;
+        const double r = torque / in.limits[l];
+        jo[kRow] = 2.0 * r / in.limits[l];
+      }
+      // The clearance rows' factors.
+      for (int o = 0; o < in.obstacle_count; ++o) {
+        const double ox = in.obstacles[3 * o], oy = in.obstacles[3 * o + 1];
+        double b_x = 0.0, b_y = 0.0;
+        for (int l = 0; l < n; ++l) {
+          double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
+          const double ex = pxs[l] - b_x, ey = pys[l] - b_y;
+          double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
+          if (u < 0.0) u = 0.0;
+          if (u > 1.0) u = 1.0;
+          const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
+          li[kBux] = (1.0 - u) * wx;
+          li[kBuy] = (1.0 - u) * wy;
+          li[kPux] = u * wx;
+          li[kPuy] = u * wy;
+          b_x = pxs[l];
+          b_y = pys[l];
+        }
+      }
+    }
+    for (int l = 0; l < n; ++l) q_prev[l] = qs[l];
+    tip_prev_x = pxs[n - 1];
+    tip_prev_y = pys[n - 1];
+}
+
+// The clearance rows of one sample: each (obstacle, link)'s squared
+// distance's tangent from the link's end points' tangents and the factors
+// the scalar pass put in `at`, written to `rows`.
+template <int L>
+[[gnu::always_inline]] inline void clearance_rows(const Input& in, int n, const Joint<L>* J,
+                                                  const double* at, double* rows, int dim,
+                                                  int width) {
+  using Tan = Tangent<L>;
+    for (int o = 0; o < in.obstacle_count; ++o) {
+      const double R = in.obstacles[3 * o + 2];
+      const double kr = -2.0 / (R * R);
+      for (int l = 0; l < n; ++l) {
+        const Joint<L>& jt = J[l];
+        const double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
+        const double bu_x = li[kBux], bu_y = li[kBuy], pu_x = li[kPux], pu_y = li[kPuy];
+        Tan dd2;
+        if (l == 0) {
+          ARMPLAN_REGISTERS(Tan) dd2.r[rg] = pu_x * jt.dpx.r[rg] + pu_y * jt.dpy.r[rg];
+        } else {
+          const Joint<L>& base = J[l - 1];
+          ARMPLAN_REGISTERS(Tan)
+          dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
+                      pu_y * jt.dpy.r[rg];
+        }
+        write_row(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
+      }
+    }
+}
+
 template <int N, int W>
 void kernel(const Input& in, double* gradient, double* jacobian) {
   constexpr int L = kLanes<W>;
@@ -199,11 +343,16 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
   zero(dtip_prev_y);
   zero(none);
   // The values that run from sample to sample.
-  double tip_prev_x = 0.0, tip_prev_y = 0.0;
   Doubles q_prev(static_cast<std::size_t>(n));
   // A sample's joint angles, accelerations, end points.
   Doubles scratch(static_cast<std::size_t>(5 * n));
-  double *qs = scratch.data(), *ax = qs + n, *ay = ax + n, *pxs = ay + n, *pys = pxs + n;
+  Scratch sc;
+  sc.qs = scratch.data();
+  sc.ax = sc.qs + n;
+  sc.ay = sc.ax + n;
+  sc.pxs = sc.ay + n;
+  sc.pys = sc.pxs + n;
+  sc.q_prev = q_prev.data();
   int sample = 0;
   for (int sg = 0; sg < in.segments; ++sg) {
     const double dur = in.durations[sg];
@@ -224,103 +373,9 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
     for (int k0 = k_first; k0 < in.per_segment; k0 += kBlock) {
       const int k_end = k0 + kBlock < in.per_segment ? k0 + kBlock : in.per_segment;
       // The scalars of the block, as the value code computes them.
-      for (int k = k0; k < k_end; ++k) {
-        double* at = tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride;
-        const int s_index = sample + (k - k0);
-        const bool first = sg == 0 && k == 0;
-        const double frac = static_cast<double>(k) / (in.per_segment - 1);
-        const double t = dur * frac;
-        at[kT] = t;
-        double w = 0.0, alpha = 0.0, a_x = 0.0, a_y = in.gravity, p_x = 0.0, p_y = 0.0;
-        for (int l = 0; l < n; ++l) {
-          double* jo = at + kSample + l * kJoint;
-          const double* c = in.coefficients + (static_cast<std::ptrdiff_t>(sg) * n + l) * 6;
-          const double* e = in.derivatives + (static_cast<std::ptrdiff_t>(sg) * n + l) * 5;
-          double q, qd, qdd;
-          if (quintic)
-            Trajectory<double>::joint_polynomial<true>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
-                                                       &qdd);
-          else
-            Trajectory<double>::joint_polynomial<false>(Coefficients{c}, Coefficients{e}, t, &q, &qd,
-                                                        &qdd);
-          qs[l] = q;
-          jo[kQdf] = qd * frac;
-          if (in.dynamics) {
-            const double jerk = e[3] + t * (2.0 * e[4] + t * 60.0 * c[5]);  // 6c3 + 24c4 t + 60c5 t^2
-            jo[kQddf] = qdd * frac;
-            jo[kJerkf] = jerk * frac;
-          }
-          // r_l = l_l (cos, sin) phi_l from the end points (no sincos here).
-          const double* pos = in.positions + (static_cast<std::ptrdiff_t>(s_index) * n + l) * 2;
-          const double r_x = pos[0] - p_x, r_y = pos[1] - p_y;
-          p_x = pos[0];
-          p_y = pos[1];
-          pxs[l] = p_x;
-          pys[l] = p_y;
-          jo[kRx] = r_x;
-          jo[kRy] = r_y;
-          if (in.dynamics) {
-            w += qd;
-            alpha += qdd;
-            const double w2 = w * w;
-            jo[kKx] = w2 * r_y - alpha * r_x;
-            jo[kKy] = -alpha * r_y - w2 * r_x;
-            jo[kWx] = 2.0 * w * r_x;
-            jo[kWy] = 2.0 * w * r_y;
-            a_x += -alpha * r_y - w2 * r_x;
-            a_y += alpha * r_x - w2 * r_y;
-            ax[l] = a_x;
-            ay[l] = a_y;
-          }
-        }
-        // The objective: joint travel and the tip's path (smoothed).
-        if (!first) {
-          for (int l = 0; l < n; ++l) {
-            const double dd = qs[l] - q_prev[l];
-            at[kSample + l * kJoint + kTravel] = weights[1] * dd / std::sqrt(dd * dd + e2);
-          }
-          const double dx = pxs[n - 1] - tip_prev_x, dy = pys[n - 1] - tip_prev_y;
-          const double b = weights[2] / std::sqrt(dx * dx + dy * dy + e2);
-          at[kBx] = b * dx;
-          at[kBy] = b * dy;
-        }
-        if (in.dynamics) {
-          // The backward pass: the torque rows' factors.
-          double f_x = 0.0, f_y = 0.0, torque = 0.0;
-          for (int l = n - 1; l >= 0; --l) {
-            double* jo = at + kSample + l * kJoint;
-            const double m = in.masses[l];
-            f_x += m * ax[l];
-            f_y += m * ay[l];
-            torque += jo[kRx] * f_y - jo[kRy] * f_x;
-            jo[kKphi] = -jo[kRy] * f_y - jo[kRx] * f_x;
-            const double r = torque / in.limits[l];
-            jo[kRow] = 2.0 * r / in.limits[l];
-          }
-          // The clearance rows' factors.
-          for (int o = 0; o < in.obstacle_count; ++o) {
-            const double ox = in.obstacles[3 * o], oy = in.obstacles[3 * o + 1];
-            double b_x = 0.0, b_y = 0.0;
-            for (int l = 0; l < n; ++l) {
-              double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
-              const double ex = pxs[l] - b_x, ey = pys[l] - b_y;
-              double u = ((ox - b_x) * ex + (oy - b_y) * ey) / (ex * ex + ey * ey);
-              if (u < 0.0) u = 0.0;
-              if (u > 1.0) u = 1.0;
-              const double wx = b_x + u * ex - ox, wy = b_y + u * ey - oy;
-              li[kBux] = (1.0 - u) * wx;
-              li[kBuy] = (1.0 - u) * wy;
-              li[kPux] = u * wx;
-              li[kPuy] = u * wy;
-              b_x = pxs[l];
-              b_y = pys[l];
-            }
-          }
-        }
-        for (int l = 0; l < n; ++l) q_prev[l] = qs[l];
-        tip_prev_x = pxs[n - 1];
-        tip_prev_y = pys[n - 1];
-      }
+      for (int k = k0; k < k_end; ++k)
+        sample_scalars<N>(in, n, sg, k, sample + (k - k0), quintic, dur, e2,
+                          tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride, sc);
       // The tangents of the block.
       for (int k = k0; k < k_end; ++k, ++sample) {
         const double* at = tape.data() + static_cast<std::ptrdiff_t>(k - k0) * stride;
@@ -399,26 +454,7 @@ void kernel(const Input& in, double* gradient, double* jacobian) {
             }
             write_row(rows + static_cast<std::ptrdiff_t>(l) * dim, width, jo[kRow], dt);
           }
-          // The clearance rows.
-          for (int o = 0; o < in.obstacle_count; ++o) {
-            const double R = in.obstacles[3 * o + 2];
-            const double kr = -2.0 / (R * R);
-            for (int l = 0; l < n; ++l) {
-              const Joint<L>& jt = J[l];
-              const double* li = at + kSample + n * kJoint + (o * n + l) * kLink;
-              const double bu_x = li[kBux], bu_y = li[kBuy], pu_x = li[kPux], pu_y = li[kPuy];
-              Tan dd2;
-              if (l == 0) {
-                ARMPLAN_REGISTERS(Tan) dd2.r[rg] = pu_x * jt.dpx.r[rg] + pu_y * jt.dpy.r[rg];
-              } else {
-                const Joint<L>& base = J[l - 1];
-                ARMPLAN_REGISTERS(Tan)
-                dd2.r[rg] = bu_x * base.dpx.r[rg] + bu_y * base.dpy.r[rg] + pu_x * jt.dpx.r[rg] +
-                            pu_y * jt.dpy.r[rg];
-              }
-              write_row(rows + static_cast<std::ptrdiff_t>(n + o * n + l) * dim, width, kr, dd2);
-            }
-          }
+          clearance_rows<L>(in, n, J, at, rows, dim, width);
         }
         dtip_prev_x = tip.dpx;
         dtip_prev_y = tip.dpy;
