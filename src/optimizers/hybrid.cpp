@@ -157,15 +157,18 @@ struct State {
   }
 };
 
-// Times a stage and counts its calls from the run's log.
+// Times a stage and counts its calls: from the run's log, unless the
+// stage counts them itself (count()).
 class StageScope {
  public:
   StageScope(const State& s, HybridStage stage) : s_(s), used0_(s.ctx.used()), t0_(wall_seconds()) {
     rec_.stage = stage;
   }
   StageRecord& record() { return rec_; }
+  // The calls by the stage's runs' own counts (collapse, ga).
+  void count(long calls) { own_calls_ = calls; }
   StageRecord done(StageStop stopped = StageStop::done) {
-    rec_.calls = rec_.calls ? rec_.calls : s_.ctx.used() - used0_;
+    rec_.calls = own_calls_ >= 0 ? own_calls_ : s_.ctx.used() - used0_;
     rec_.wall_time_s = wall_seconds() - t0_;
     rec_.stopped = stopped;
     return rec_;
@@ -175,6 +178,7 @@ class StageScope {
   const State& s_;
   long used0_;
   double t0_;
+  long own_calls_ = -1;
   StageRecord rec_;
 };
 
@@ -220,7 +224,7 @@ std::vector<std::vector<double>> collapse_stage(State& s, long& used) {
   for (auto& f : found) answers.push_back(std::move(f.second));
   s.rec.collapse_genes = sub.dimension();
   s.rec.collapse_answers = static_cast<long>(found.size());
-  scope.record().calls = sub_calls;
+  scope.count(sub_calls);
   scope.record().best = sub_best;
   s.rec.stages.push_back(scope.done());
   return answers;
@@ -242,7 +246,7 @@ std::vector<std::vector<double>> ga_stage(State& s, const std::optional<std::vec
   if (starts.empty()) starts.push_back(g.x);
   starts.resize(std::min<size_t>(starts.size(), s.o.starts));
   scope.record().runs = 1;
-  scope.record().calls = g.evaluations.fitness;
+  scope.count(g.evaluations.fitness);
   scope.record().best = g.f;
   s.push(std::move(g), "ga");
   s.rec.stages.push_back(scope.done(StageStop::budget));
