@@ -7,9 +7,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <dlfcn.h>
-#include <link.h>
-
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -108,7 +105,22 @@ class PyProblem {
     return *t;
   }
   int dimension() const { return get().dimension(); }
-  std::vector<double> point(const Array& x) const { return to_vector(x, dimension(), "x"); }
+  // x as genes, each a finite number: ValueError naming the first that is not.
+  std::vector<double> point(const Array& x) const {
+    std::vector<double> v = to_vector(x, dimension(), "x");
+    check_finite(v, "x", 0);
+    return v;
+  }
+  void check_finite(const std::vector<double>& v, const std::string& what, size_t row,
+                    bool batch = false) const {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        throw py::value_error(what + (batch ? "[" + std::to_string(row) + "]" : std::string()) +
+                              ": gene " + std::to_string(i + 1) + " (" +
+                              get().gene_name(static_cast<int>(i)) + ") is " +
+                              (std::isnan(v[i]) ? "NaN" : v[i] > 0 ? "inf" : "-inf") +
+                              "; every gene must be a finite number");
+  }
 
   // Before a counted call of a solver's run: the budget.
   void before_call(long n = 1) const {
@@ -149,7 +161,10 @@ class PyProblem {
     if (X.ndim() != 2 || X.shape(1) != n)
       throw py::value_error("X: expected a 2-D array of shape (m, " + std::to_string(n) + ")");
     std::vector<std::vector<double>> xs(X.shape(0));
-    for (size_t k = 0; k < xs.size(); ++k) xs[k].assign(X.data(k, 0), X.data(k, 0) + n);
+    for (size_t k = 0; k < xs.size(); ++k) {
+      xs[k].assign(X.data(k, 0), X.data(k, 0) + n);
+      check_finite(xs[k], "X", k, true);
+    }
     before_call(static_cast<long>(xs.size()));
     std::vector<double> f;
     {

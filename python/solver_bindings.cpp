@@ -2,6 +2,14 @@
 // module's functions.
 #include "bindings.hpp"
 
+#include <dlfcn.h>
+#include <link.h>
+
+#include <atomic>
+#include <chrono>
+#include <optional>
+#include <thread>
+
 namespace armplan::python {
 namespace {
 
@@ -75,6 +83,10 @@ class PythonSolver final : public Optimizer {
         view->alive = false;
         std::rethrow_exception(refusal);  // the run whose budget it is stops
       }
+      if (err.matches(PyExc_KeyboardInterrupt) || err.matches(PyExc_SystemExit)) {
+        view->alive = false;
+        throw;  // the bench stops (completed runs kept), the exception reaches the caller
+      }
       if (err.matches(*budget_exhausted_type)) {
         out.status = Status::budget_exhausted;
         out.message = "budget used up; the best point the problem saw";
@@ -122,6 +134,11 @@ class PythonSolver final : public Optimizer {
 std::string register_python(const std::string& name, py::object fn, bool local, long budget,
                             const std::string& description) {
   if (!PyCallable_Check(fn.ptr())) throw py::type_error("register_solver: fn is not callable");
+  if (name.empty())
+    throw InputError("register_solver: name '': a solver needs a name (it is run as python:NAME)");
+  if (name.find('>') != std::string::npos)
+    throw InputError("register_solver: name " + quote_value(name) +
+                     ": '>' joins the stages of a chain, so it cannot be in a name");
   if (budget < 1) throw InputError("register_solver: default_budget must be >= 1, got " +
                                    std::to_string(budget));
   const std::string key = "python:" + name;
@@ -136,15 +153,34 @@ std::string register_python(const std::string& name, py::object fn, bool local, 
   return key;
 }
 
+// The name a callable is registered under: its __name__ ("lambda" for one).
+std::string callable_name(const py::object& solver) {
+  std::string name = py::hasattr(solver, "__name__") ? py::str(solver.attr("__name__")) : "solver";
+  return name == "<lambda>" ? "lambda" : name;
+}
+
 // A solver argument: a spec, or a callable (registered under its __name__).
 std::string solver_spec(const py::object& solver) {
   if (py::isinstance<py::str>(solver)) return solver.cast<std::string>();
-  if (PyCallable_Check(solver.ptr())) {
-    std::string name = py::hasattr(solver, "__name__") ? py::str(solver.attr("__name__")) : "solver";
-    if (name == "<lambda>") name = "lambda";
-    return register_python(name, solver, false, 16200, "");
-  }
+  if (PyCallable_Check(solver.ptr()))
+    return register_python(callable_name(solver), solver, false, 16200, "");
   throw py::type_error("solver: a name such as 'ga>ipopt', or a callable fn(problem, budget, seed)");
+}
+
+// Two different callables of one name in one bench would share one
+// registry entry (the second's): refused, naming them.
+void check_distinct_callables(const py::list& solvers) {
+  std::map<std::string, py::object> seen;
+  for (const py::handle& h : solvers) {
+    const py::object s = py::reinterpret_borrow<py::object>(h);
+    if (py::isinstance<py::str>(s) || !PyCallable_Check(s.ptr())) continue;
+    const std::string name = callable_name(s);
+    const auto [it, fresh] = seen.emplace(name, s);
+    if (!fresh && !it->second.is(s))
+      throw InputError("solvers: two different callables are both named " + quote_value(name) +
+                       " (python:" + name + "); give each its own name (def, or "
+                       "armplan.register_solver(NAME, fn)) and pass the names");
+  }
 }
 
 std::map<std::string, std::string> params_of(const py::dict& d) {
@@ -197,6 +233,7 @@ PyResult solve(const py::object& scenario, const py::object& solver, std::uint64
 py::object run_bench(const std::vector<std::string>& scenarios, const py::list& solvers, int seeds,
                  long budget, const std::string& out, bool resume, int jobs, int polish_top,
                  const std::string& references, bool progress, const std::string& worker) {
+  check_distinct_callables(solvers);
   bench::Config c;
   c.scenarios = scenarios;
   for (const py::handle& s : solvers) c.solvers.push_back(solver_spec(py::reinterpret_borrow<py::object>(s)));
@@ -208,11 +245,37 @@ py::object run_bench(const std::vector<std::string>& scenarios, const py::list& 
   c.polish_top = polish_top;
   c.references = references;
   c.worker = worker;
+  // The bench on a thread of its own; this one (Python's main thread)
+  // watches for Ctrl-C (a signal Python only sees between its own steps),
+  // and on it asks the bench to take no further run.
+  std::atomic<bool> stop{false}, finished{false};
+  c.stop = &stop;
+  std::exception_ptr error;
+  std::optional<py::error_already_set> interrupted;
   {
     py::gil_scoped_release release;
-    std::ostringstream quiet;
-    bench::run(c, progress ? static_cast<std::ostream&>(std::cerr) : quiet);
+    std::thread bench_thread([&] {
+      try {
+        std::ostringstream quiet;
+        bench::run(c, progress ? static_cast<std::ostream&>(std::cerr) : quiet);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      finished = true;
+    });
+    while (!finished) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (finished || interrupted) continue;
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) {
+        interrupted.emplace();  // takes the KeyboardInterrupt Python raised
+        stop = true;
+      }
+    }
+    bench_thread.join();
   }
+  if (interrupted) throw std::move(*interrupted);
+  if (error) std::rethrow_exception(error);
   std::ifstream in(out + "/summary.json");
   std::stringstream text;
   text << in.rdbuf();

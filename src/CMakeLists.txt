@@ -22,7 +22,7 @@ get_target_property(ARMPLAN_CERES_INCLUDES Ceres::ceres INTERFACE_INCLUDE_DIRECT
 set(ARMPLAN_CERES_INCLUDES ${ARMPLAN_CERES_INCLUDES} PARENT_SCOPE)
 
 # util: threads, files, numbers, hashing, clock, rng (internal headers only).
-armplan_library(util util/numbers.cpp util/files.cpp util/workers.cpp)
+armplan_library(util util/numbers.cpp util/files.cpp util/outputs.cpp util/workers.cpp)
 target_link_libraries(armplan_util PRIVATE Threads::Threads)
 
 # core: the generic Problem, its evaluation log, the input error.

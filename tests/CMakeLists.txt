@@ -39,7 +39,7 @@ foreach(t exchange_test limits_test)
   armplan_test(${t} armplan::solvers armplan::trajectory NLopt::nlopt)
 endforeach()
 armplan_test(pareto_test armplan::app armplan::solvers armplan::trajectory)
-foreach(t bench_test bench_folder_test references_test)
+foreach(t bench_test bench_folder_test folder_guard_test references_test)
   armplan_test(${t} armplan::runner armplan::bench armplan::trajectory)
   target_compile_definitions(${t} PRIVATE ARMPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ARMPLAN_EXE="$<TARGET_FILE:armplan>")

@@ -256,7 +256,8 @@ TEST(BenchFolder, BadWeightsOrConfigAndUnwritableOutputs) {
   }
   EXPECT_EQ(armplan::testing_util::slurp(dir / "config.json"), "{ not json");
   // An output that cannot be written: the error names it, no temporary left.
-  fs::create_directories(dir / "blocked.txt.tmp" / "x");  // the temporary's name is taken
+  const std::string pid = std::to_string(::getpid());
+  fs::create_directories(dir / (".blocked.txt.tmp-" + pid) / "x");  // the temporary's name is taken
   try {
     write_atomic(dir / "blocked.txt", "text");
     ADD_FAILURE() << "the write did not fail";
@@ -267,7 +268,7 @@ TEST(BenchFolder, BadWeightsOrConfigAndUnwritableOutputs) {
   EXPECT_FALSE(fs::exists(dir / "blocked.txt"));
   // A full disk (the temporary is /dev/full, whose writes fail with ENOSPC):
   // the error says so, nothing is renamed into place, the temporary is gone.
-  fs::create_symlink("/dev/full", dir / "full.txt.tmp");
+  fs::create_symlink("/dev/full", dir / (".full.txt.tmp-" + pid));
   try {
     write_atomic(dir / "full.txt", "text");
     ADD_FAILURE() << "a write to a full disk did not fail";
@@ -277,7 +278,7 @@ TEST(BenchFolder, BadWeightsOrConfigAndUnwritableOutputs) {
               std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "full.txt"));
-  EXPECT_FALSE(fs::is_symlink(dir / "full.txt.tmp"));
+  EXPECT_FALSE(fs::is_symlink(dir / (".full.txt.tmp-" + pid)));
 }
 
 // Readers re-check what they show: a record whose fitness is edited to 1.0

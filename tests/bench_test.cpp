@@ -150,7 +150,7 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   EXPECT_EQ(summary_js["headline"]["tie"], false);
   EXPECT_EQ(summary_js["headline"]["winner"], "A");
   const std::string csv = slurp(dir / "summary.csv");
-  EXPECT_NE(csv.find("paper-free,A,3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
+  EXPECT_NE(csv.find("\"paper-free\",\"A\",3,2,10.00000000,10.02500000,10.02500000,10.05000000,"),
             std::string::npos)
       << csv;
   // Per target: succ, aRT in evaluations, fitness-equivalent (unit weights), CPU s (HandComputed: aRT / 1000 + 0.3 / succ).
@@ -162,17 +162,17 @@ TEST(BenchAggregates, OutputsFromARunsFile) {
   // run 2 the 12 with eps >= 0.005 (10.05), run 3 none (infeasible): 28/48;
   // by 100 only run 1's target 20 (eps = 1): 1/48.
   const std::string ecdf = slurp(dir / "ecdf.csv");
-  EXPECT_NE(ecdf.find("paper-free,A,1000,0.583333\n"), std::string::npos) << ecdf;
-  EXPECT_NE(ecdf.find("paper-free,A,100,0.020833\n"), std::string::npos) << ecdf;
+  EXPECT_NE(ecdf.find("\"paper-free\",\"A\",1000,0.583333\n"), std::string::npos) << ecdf;
+  EXPECT_NE(ecdf.find("\"paper-free\",\"A\",100,0.020833\n"), std::string::npos) << ecdf;
   // B (12.0 at call 50) reaches eps = 1, 0.63, 0.40, 0.25 (targets 20 .. 12.51): 4/16.
-  EXPECT_NE(ecdf.find("paper-free,B,1000,0.250000\n"), std::string::npos) << ecdf;
-  EXPECT_EQ(ecdf.find("paper-free,C,"), std::string::npos);  // no runs, no curve
+  EXPECT_NE(ecdf.find("\"paper-free\",\"B\",1000,0.250000\n"), std::string::npos) << ecdf;
+  EXPECT_EQ(ecdf.find("\"paper-free\",\"C\","), std::string::npos);  // no runs, no curve
   // Convergence: best-so-far over the 3 seeds at 1000 is {10.0, 10.05, inf}
   // (run 3's answer fails verification: it reaches nothing, its 9.0 never
   // counts): quartiles 10.025, 10.05, inf; at 100 {20, inf, inf}: median inf.
   const std::string conv = slurp(dir / "convergence.csv");
-  EXPECT_NE(conv.find("paper-free,A,1000,10.025000,10.050000,inf\n"), std::string::npos) << conv;
-  EXPECT_NE(conv.find("paper-free,A,100,inf,inf,inf\n"), std::string::npos) << conv;
+  EXPECT_NE(conv.find("\"paper-free\",\"A\",1000,10.025000,10.050000,inf\n"), std::string::npos) << conv;
+  EXPECT_NE(conv.find("\"paper-free\",\"A\",100,inf,inf,inf\n"), std::string::npos) << conv;
   // summary.json holds the same numbers as the tables, null for none.
   const auto js = nlohmann::json::parse(slurp(dir / "summary.json"));
   const auto& scen = js["scenarios"][0];

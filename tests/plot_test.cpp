@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "app/plot.hpp"
+#include "bench/writers.hpp"
 #include "armplan/bench/bench.hpp"
 #include "armplan/runner/runner.hpp"
 #include "armplan/trajectory/trajectory_problem.hpp"
@@ -119,7 +120,7 @@ TEST(Plot, BenchFigures) {
     ASSERT_TRUE(fs::exists(dir / f)) << f;
     EXPECT_GT(fs::file_size(dir / f), 0u) << f;
   }
-  const std::string svg = slurp(dir / "convergence_paper-free.svg");
+  const std::string svg = slurp(dir / ("convergence_" + bench::file_tag("paper-free") + ".svg"));
   EXPECT_NE(svg.find(">ga<"), std::string::npos);
   EXPECT_NE(svg.find(">random<"), std::string::npos);
   // The aggregated ECDF's end, against a count from runs.jsonl: (run, target)
@@ -139,7 +140,7 @@ TEST(Plot, BenchFigures) {
           hit += r.feasible && r.fitness <= fref[r.scenario] * (1 + std::pow(10.0, k / 5.0));
       }
       // The block of this solver in the data file: its last line.
-      std::istringstream in(slurp(dir / "ecdf_agg_all_evaluations.dat"));
+      std::istringstream in(slurp(dir / ("ecdf_agg_" + bench::file_tag("all") + "_evaluations.dat")));
       std::string line, last;
       int block = -1;
       while (std::getline(in, line)) {
@@ -151,7 +152,7 @@ TEST(Plot, BenchFigures) {
       EXPECT_NEAR(fraction, double(hit) / pairs, 1e-9) << solver;
     }
   }
-  const std::string crit = slurp(dir / "criteria_paper-obstacle.dat");
+  const std::string crit = slurp(dir / ("criteria_" + bench::file_tag("paper-obstacle") + ".dat"));
   EXPECT_NE(crit.find("\"paper Table 1\" 7.23 5.78 3.42"), std::string::npos) << crit;
   EXPECT_THROW(plot_bench(fresh("empty").string(), dir.string()), InputError);
 }

@@ -231,7 +231,7 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
     for (const auto& [family, id] : {std::pair<std::string, std::string>{"obstacles", "1"},
                                      {"arms", "2"}}) {
       const auto entries =
-          parse_info(dir / "ioh" / solver / ("IOHprofiler_f" + id + "_" + family + ".info"));
+          parse_info(dir / "ioh" / file_tag(solver) / ("IOHprofiler_f" + id + "_" + file_tag(family) + ".info"));
       ASSERT_EQ(entries.size(), 1u);  // one dimension each (9 and 6)
       const Entry& e = entries[0];
       EXPECT_EQ(e.func, id);  // unquoted: a number
@@ -239,7 +239,7 @@ TEST(IohExport, ReadBackAgreesWithTheRuns) {
       EXPECT_EQ(e.maximization, "F");
       EXPECT_EQ(e.alg, solver);
       EXPECT_EQ(e.dim, std::string(family) == "arms" ? 6 : 9);
-      const auto blocks = parse_dat(dir / "ioh" / solver / e.dat);
+      const auto blocks = parse_dat(dir / "ioh" / file_tag(solver) / e.dat);
       ASSERT_EQ(blocks.size(), e.runs.size());
       size_t k = 0;
       // The export lists runs in the configuration's order (scenario, seed).

@@ -41,7 +41,7 @@ std::string self_executable() {
 
 struct BenchExtras {
   std::string solver_set, problem_suite;
-  bool scenarios_given = false;
+  bool scenarios_given = false, suite_given = false;
   std::vector<std::string> refs;
 };
 
@@ -53,7 +53,7 @@ int cmd_bench(bench::Config c, const BenchExtras& a) {
     c.solvers.insert(c.solvers.begin(), set.begin(), set.end());
   }
   if (c.solvers.empty()) throw InputError("--solvers or --solver-set: name the solvers to run");
-  if (!a.problem_suite.empty()) {
+  if (a.suite_given) {
     if (!a.scenarios_given) c.scenarios.clear();
     for (const SuiteEntry& e : suite_entries(a.problem_suite)) c.scenarios.push_back(e.id);
   }
@@ -74,7 +74,8 @@ int cmd_bench(bench::Config c, const BenchExtras& a) {
   std::cout << md.rdbuf();
   if (lost > 0) {
     std::cerr << "armplan: error: " << lost
-              << " runs were lost to a crash, a timeout or a lost rank (status in runs.jsonl)\n";
+              << " planned runs have no result (lost to a crash, a timeout or a lost rank; status "
+                 "in runs.jsonl); --resume runs them again\n";
     return bench::end_mpi(3);
   }
   return bench::end_mpi(0);
@@ -120,9 +121,10 @@ int cmd_suite_list(const SuiteArgs& a) {
     std::cout << suite_file_yaml(a.suite);
     return 0;
   }
+  const std::vector<SuiteEntry> entries = suite_entries(a.suite);  // before any output
   std::cout << "problem suite " << a.suite << " (instance: FAMILY/PARAMETER/N; use as --scenario "
                "or --scenarios):\n";
-  for (const SuiteEntry& e : suite_entries(a.suite)) {
+  for (const SuiteEntry& e : entries) {
     const Scenario s = resolve_scenario(e.id);
     std::cout << "  " << std::left << std::setw(22) << e.id << std::setw(4)
               << layout_of(s).dimension() << s.description << "\n";
@@ -147,7 +149,7 @@ Command add_bench(CLI::App& app) {
                             ->capture_default_str();
   bench->add_option("--solvers", bc->solvers, "comma-separated solvers or chains")->delimiter(',');
   bench->add_option("--solver-set", bx->solver_set, "a preset list of solvers: default");
-  bench->add_option("--problem-suite", bx->problem_suite,
+  auto* suite_opt = bench->add_option("--problem-suite", bx->problem_suite,
                     "every instance of a problem suite (armplan suite list), after --scenarios "
                     "if given");
   add_integer(bench, "--seeds", bc->seeds, 1, 1'000'000, "seeds 1..N per solver and scenario");
@@ -176,8 +178,9 @@ Command add_bench(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   return {bench,
-          [bc, bx, scenarios_opt] {
+          [bc, bx, scenarios_opt, suite_opt] {
             bx->scenarios_given = scenarios_opt->count() > 0;
+            bx->suite_given = suite_opt->count() > 0;
             return cmd_bench(*bc, *bx);
           },
           true};
@@ -206,7 +209,7 @@ Command add_references(CLI::App& app) {
   auto rx = std::make_shared<BenchExtras>();
   auto* references = app.add_subcommand("references", "make or improve a references file (long runs of the strongest methods)");
   auto* rscen = references->add_option("--scenarios", rc->scenarios, "comma-separated scenarios")->delimiter(',');
-  references->add_option("--problem-suite", rx->problem_suite, "every instance of a problem suite");
+  auto* rsuite = references->add_option("--problem-suite", rx->problem_suite, "every instance of a problem suite");
   references->add_option("--solvers", rc->solvers, "comma-separated solvers")->delimiter(',')->capture_default_str();
   add_integer(references, "--seeds", rc->seeds, 1, 1'000'000, "seeds 1..N");
   add_integer(references, "--budget", rc->budget, 1, kMaxBudget, "problem calls per run");
@@ -214,8 +217,9 @@ Command add_references(CLI::App& app) {
   references->add_option("--work", rc->out, "bench folder of the runs (resumed when there)")->required();
   references->add_option("--out", rc->references, "the references file (merged when there)")->required();
   return {references,
-          [rc, rx, rscen] {
+          [rc, rx, rscen, rsuite] {
             rx->scenarios_given = rscen->count() > 0;
+            rx->suite_given = rsuite->count() > 0;
             rc->resume = true;
             return cmd_bench(*rc, *rx);
           },

@@ -17,7 +17,9 @@
 #include "armplan/bench/bench.hpp"
 #include "armplan/bench/references.hpp"
 #include "armplan/bench/tables.hpp"
+#include "bench/folder.hpp"
 #include "bench/writers.hpp"
+#include "util/outputs.hpp"
 #include "optimizers/parallel.hpp"
 #include "armplan/core/input_error.hpp"
 
@@ -130,6 +132,9 @@ std::string now_utc() {
   return os.str();
 }
 
+// The mark of a report armplan wrote: a later report may replace that file.
+const char* kGenerator = "<meta name=\"generator\" content=\"armplan report\">";
+
 const char* kStyle = R"(
 body { font-family: sans-serif; margin: 1.5em auto; max-width: 1400px; color: #222; }
 h1 { font-size: 1.6em; } h2 { margin-top: 1.6em; border-bottom: 1px solid #ccc; }
@@ -180,8 +185,9 @@ HtmlReportResult write_html_report(const std::string& bench_dir, const std::stri
   const bench::Config& c = folder.config;
   const std::vector<bench::RunRecord>& runs = folder.runs;
   const fs::path out = out_arg.empty() ? in / "report.html" : fs::path(out_arg);
-  if (out.has_parent_path() && !fs::is_directory(out.parent_path()))
-    throw InputError("--out '" + out.string() + "': its folder does not exist");
+  ProtectedPaths inputs({}, "the bench folder");
+  for (const std::string& f : bench::folder_files()) inputs.add(in / f);
+  check_output_file(out, "--out", kGenerator, inputs);  // before any work
 
   std::vector<bench::ScenarioSummary> summaries;
   for (const std::string& s : c.scenarios) summaries.push_back(bench::summarize_scenario(c, s, runs));
@@ -238,7 +244,7 @@ HtmlReportResult write_html_report(const std::string& bench_dir, const std::stri
   double cpu = 0;
   for (const auto& r : runs) cpu += r.cpu_time_s;
   h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-    << "<title>armplan bench report: " << esc(bench_dir) << "</title>\n<style>" << kStyle
+    << kGenerator << "\n<title>armplan bench report: " << esc(bench_dir) << "</title>\n<style>" << kStyle
     << "</style>\n</head>\n<body>\n<h1>armplan bench report</h1>\n"
     << "<p class=\"note\">" << total_runs << " runs: " << c.solvers.size() << " solvers x "
     << c.scenarios.size() << " scenarios x " << c.seeds << " seeds, budget "

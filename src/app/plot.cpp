@@ -19,7 +19,9 @@
 #include <tuple>
 
 #include "armplan/bench/bench.hpp"
+#include "bench/folder.hpp"
 #include "bench/writers.hpp"
+#include "util/outputs.hpp"
 #include "armplan/trajectory/scenario.hpp"
 
 extern char** environ;
@@ -32,11 +34,24 @@ const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", 
                          "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 const char* color(int k) { return kColors[k % 10]; }
 
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  if (!f) throw InputError("--out '" + p.parent_path().string() + "': cannot write " +
-                           p.filename().string());
+// The text with each byte that is not part of a valid UTF-8 sequence as '?'
+// (the SVG files are UTF-8 XML).
+std::string valid_utf8(const std::string& s) {
+  std::string o;
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+    bool ok = len > 0 && i + len <= s.size() && !(len == 2 && c < 0xc2);
+    for (size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 0x2;
+    if (ok) {
+      o.append(s, i, len);
+      i += len;
+    } else {
+      o += '?';
+      ++i;
+    }
+  }
+  return o;
 }
 
 // A text as a gnuplot string literal: single-quoted, where gnuplot does no
@@ -45,7 +60,7 @@ void write(const fs::path& p, const std::string& text) {
 // the command, and a line starting with ! runs a shell) become spaces.
 std::string gp_str(const std::string& s) {
   std::string q = "'";
-  for (char c : s) {
+  for (char c : valid_utf8(s)) {
     const unsigned char u = static_cast<unsigned char>(c);
     if (c == '\'') q += "''";
     else if (u < 0x20 || u == 0x7f) q += ' ';
@@ -58,7 +73,7 @@ std::string gp_str(const std::string& s) {
 // or control character inside (data files are read, never executed).
 std::string data_label(const std::string& s) {
   std::string q = "\"";
-  for (char c : s) {
+  for (char c : valid_utf8(s)) {
     const unsigned char u = static_cast<unsigned char>(c);
     q += c == '"' ? '\'' : (u < 0x20 || u == 0x7f) ? ' ' : c;
   }
@@ -139,6 +154,11 @@ std::string num(double v) {
 
 bool have_gnuplot() { return !find_gnuplot().empty(); }
 
+void render(StagedOutputs& out, const PlotReport& rep) {
+  run_gnuplot(out.staging(), rep.scripts);
+  for (const std::string& f : rep.figures) out.adopt(f);
+}
+
 void draw_gnuplot(const std::string& dir, const std::vector<std::string>& scripts) {
   run_gnuplot(dir, scripts);
 }
@@ -146,15 +166,11 @@ void draw_gnuplot(const std::string& dir, const std::vector<std::string>& script
 PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<double>& x,
                          const std::string& title, const std::string& dir_name,
                          const PlotOptions& opt) {
-  const fs::path dir = dir_name;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InputError("--out '" + dir_name + "': cannot create the folder");
   const Scenario& s = problem.scenario();
   const int n = problem.layout().joints;
   const Plan plan = problem.plan(x.data());
   if (!plan.reachable) throw InputError("the solution's final posture is out of reach: nothing to plot");
+  StagedOutputs out(dir_name, "--out", "armplan plot", ProtectedPaths(opt.inputs, "the solution"));
   const std::vector<Sample> samples = problem.dense_samples(x.data());
   const Trajectory<double>& traj = *plan.trajectory;
 
@@ -173,8 +189,8 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
     motion << "\n";
     path << num(sm.x) << " " << num(sm.y) << "\n";
   }
-  write(dir / "motion.dat", motion.str());
-  write(dir / "path.dat", path.str());
+  out.write("motion.dat", motion.str());
+  out.write("path.dat", path.str());
 
   // Arm configuration at time t: base, joint 1..n.
   auto arm_at = [&](double t) {
@@ -193,13 +209,13 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
   for (int k = 0; k < K; ++k) arm << "# snapshot " << k << "\n" << arm_at(total * k / (K - 1)) << "\n\n";
   const int F = std::max(2, opt.frames);
   for (int k = 0; k < F; ++k) anim << "# frame " << k << "\n" << arm_at(total * k / (F - 1)) << "\n\n";
-  write(dir / "arm.dat", arm.str());
-  write(dir / "anim.dat", anim.str());
+  out.write("arm.dat", arm.str());
+  out.write("anim.dat", anim.str());
 
   std::ostringstream obs;
   obs << "# x y radius\n";
   for (const Circle& c : s.obstacles) obs << num(c.x) << " " << num(c.y) << " " << num(c.radius) << "\n";
-  write(dir / "obstacles.dat", obs.str());
+  out.write("obstacles.dat", obs.str());
 
   // Via points: time, end-effector position, q, qd, tau.
   std::ostringstream via;
@@ -219,7 +235,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
       for (double e : *vec) via << " " << num(e);
     via << "\n";
   }
-  write(dir / "via.dat", via.str());
+  out.write("via.dat", via.str());
 
   // Plot ranges: the arm's reach and the obstacles, with a margin.
   double lo_x = -s.robot.reach(), hi_x = s.robot.reach(), lo_y = -s.robot.reach(), hi_y = s.robot.reach();
@@ -242,7 +258,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
   if (s.via_points > 0)
     gp << ", \\\n     'via.dat' using 2:3 with points pt 7 ps 1.6 lc rgb 'black' title 'via point'";
   gp << "\n";
-  write(dir / "path.gp", terminals("path", 720, 640, gp.str()));
+  out.write("path.gp", terminals("path", 720, 640, gp.str()));
 
   auto time_plot = [&](const std::string& stem, const std::string& ylabel, int first_col,
                        int via_col, const std::string& name, bool limits) {
@@ -267,7 +283,7 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
       g << ", \\\n     for [i=0:" << n - 1 << "] 'via.dat' using 1:(column(" << via_col
         << " + i)) with points pt 7 ps 1.3 lc rgb 'black' title (i == 0 ? 'via point' : '')";
     g << "\n";
-    write(dir / (stem + ".gp"), terminals(stem, 860, 480, g.str()));
+    out.write((stem + ".gp"), terminals(stem, 860, 480, g.str()));
   };
   time_plot("angles", "joint angle (rad)", 2, 4, "q", false);             // figs. 5, 9
   time_plot("velocities", "joint velocity (rad/s)", 2 + n, 4 + n, "qd", false);  // figs. 6, 10
@@ -283,15 +299,16 @@ PlotReport plot_solution(const TrajectoryProblem& problem, const std::vector<dou
     a << "'obstacles.dat' using 1:2:3 with circles fs solid 0.35 lc rgb '#d62728', ";
   a << "'path.dat' using 1:2 with lines lc rgb '#9ecae1' lw 2, 'anim.dat' index k using 1:2 with "
        "linespoints lw 3 pt 7 ps 1 lc rgb '#1f4e79'\n}\nunset output\n";
-  write(dir / "animation.gp", a.str());
+  out.write("animation.gp", a.str());
 
   rep.scripts = {"path.gp", "angles.gp", "velocities.gp", "torques.gp", "animation.gp"};
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    run_gnuplot(dir, rep.scripts);
     rep.figures = {"path.svg", "path.png", "angles.svg", "angles.png", "velocities.svg",
                    "velocities.png", "torques.svg", "torques.png", "arm.gif"};
+    render(out, rep);
   }
+  out.commit();
   return rep;
 }
 
@@ -310,7 +327,7 @@ const char* axis_label(bench::Axis a) {
 // (run, target) pairs per family and overall on each cost axis, and aRT to
 // 1% against the dimension (scaling) on the fitness-equivalent and CPU axes.
 void plot_across(const bench::Config& config, const std::vector<bench::RunRecord>& runs,
-                 const std::vector<bench::ScenarioSummary>& summaries, const fs::path& dir,
+                 const std::vector<bench::ScenarioSummary>& summaries, StagedOutputs& out,
                  bool png, PlotReport& rep) {
   for (const bench::AggregatedEcdf& e : bench::aggregated_ecdfs(config, runs, summaries)) {
     if (e.fractions.empty()) continue;
@@ -330,7 +347,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     for (const std::string& s : config.scenarios)
       instances += e.group == "all" || bench::family_of(s) == e.group;
     if (e.group != "all" && instances < 2) continue;  // one instance: its own ECDF figure
-    write(dir / (stem + ".dat"), d.str());
+    out.write((stem + ".dat"), d.str());
     std::ostringstream g;
     g << arr.str() << "set title "
       << gp_str("runtime ECDF, " + e.group + " (" + std::to_string(instances) +
@@ -341,7 +358,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
       << "set key outside right noenhanced\n"
       << "plot for [k=1:" << e.fractions.size() << "] '" << stem
       << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
-    write(dir / (stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
+    out.write((stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
     rep.add(stem, png);
   }
   const std::vector<bench::ScalingPoint> sc = bench::scaling(config, runs, summaries);
@@ -367,7 +384,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     d << "\n\n";
   }
   arr << "]\ndash(k) = 1 + int((k - 1) / 8)\n";
-  write(dir / "scaling.dat", d.str());
+  out.write("scaling.dat", d.str());
   for (const auto& [stem, col, label] :
        {std::tuple<std::string, int, std::string>{"scaling_fitness_equivalent", 2,
                                                   "aRT to 1%, fitness-equivalent evaluations"},
@@ -386,7 +403,7 @@ void plot_across(const bench::Config& config, const std::vector<bench::RunRecord
     g << ")\nset grid\nset key outside right noenhanced\nset offsets 0.5, 0.5, 0, 0\n"
       << "plot for [k=1:" << solvers.size() << "] 'scaling.dat' index (k-1) using 1:" << col
       << " with linespoints lw 2 pt 7 lc k dt dash(k) title S[k]\n";
-    write(dir / (stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
+    out.write((stem + ".gp"), terminals(stem, 980, 560, g.str(), png));
     rep.add(stem, png);
   }
 }
@@ -408,10 +425,9 @@ PlotReport plot_bench(const bench::BenchFolder& bench, const std::vector<bench::
                       const std::string& out_dir, const BenchPlotOptions& options) {
   const bench::Config& config = bench.config;
   const std::vector<bench::RunRecord>& runs = bench.runs;
-  const fs::path dir = out_dir;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) throw InputError("--out '" + out_dir + "': cannot create the folder");
+  ProtectedPaths inputs(options.inputs, "the bench folder");
+  for (const std::string& f : bench::folder_files()) inputs.add(fs::path(config.out) / f);
+  StagedOutputs out(out_dir, "--out", "armplan plot", inputs);
 
   PlotReport rep;
   for (size_t si = 0; si < config.scenarios.size(); ++si) {
@@ -458,9 +474,9 @@ PlotReport plot_bench(const bench::BenchFolder& bench, const std::vector<bench::
       has_criteria = true;
       bd << data_label(m.solver) << " " << num(m.t_T) << " " << num(m.f_q) << " " << num(m.f_c) << "\n";
     }
-    write(dir / ("convergence_" + tag + ".dat"), cd.str());
-    write(dir / ("ecdf_" + tag + ".dat"), ed.str());
-    write(dir / ("criteria_" + tag + ".dat"), bd.str());
+    out.write(("convergence_" + tag + ".dat"), cd.str());
+    out.write(("ecdf_" + tag + ".dat"), ed.str());
+    out.write(("criteria_" + tag + ".dat"), bd.str());
     const std::string N = std::to_string(names.size());
     std::ostringstream g1;
     g1 << arr.str() << "set title "
@@ -472,14 +488,14 @@ PlotReport plot_bench(const bench::BenchFolder& bench, const std::vector<bench::
           "filledcurves fs transparent solid 0.10 noborder lc k notitle, \\\n"
        << "     for [k=1:" << N << "] 'convergence_" << tag
        << ".dat' index (k-1) using 1:3 with lines lw 2 lc k dt dash(k) title S[k]\n";
-    write(dir / ("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str(), options.png));
+    out.write(("convergence_" + tag + ".gp"), terminals("convergence_" + tag, 980, 560, g1.str(), options.png));
     std::ostringstream g2;
     g2 << arr.str() << "set title "
        << gp_str("runtime ECDF on " + scen + ": 16 targets f_ref (1 + 10^-3 ... 1)") << " noenhanced\n"
        << "set logscale x\nset xlabel 'evaluations'\nset ylabel 'fraction of (run, target) pairs reached'\n"
        << "set yrange [0:1]\nset grid\nset key outside right noenhanced\n"
        << "plot for [k=1:" << N << "] 'ecdf_" << tag << ".dat' index (k-1) using 1:2 with steps lw 2 lc k dt dash(k) title S[k]\n";
-    write(dir / ("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str(), options.png));
+    out.write(("ecdf_" + tag + ".gp"), terminals("ecdf_" + tag, 980, 560, g2.str(), options.png));
     std::ostringstream g3;
     g3 << "set title "
        << gp_str("criteria on " + scen + " (medians over feasible runs), cf. the paper's fig. 12")
@@ -489,18 +505,19 @@ PlotReport plot_bench(const bench::BenchFolder& bench, const std::vector<bench::
        << "set ylabel 'value'\nset yrange [0:*]\nset bmargin 10\nset rmargin 8\n"
        << "plot 'criteria_" << tag << ".dat' using 2:xtic(1) title 't_T (s)', '' using 3 title 'f_q (rad)', "
           "'' using 4 title 'f_c (m)'\n";
-    write(dir / ("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str(), options.png));
+    out.write(("criteria_" + tag + ".gp"), terminals("criteria_" + tag, 980, 620, g3.str(), options.png));
     if (has_convergence) rep.add("convergence_" + tag, options.png);
     rep.add("ecdf_" + tag, options.png);
     if (has_criteria) rep.add("criteria_" + tag, options.png);
   }
-  plot_across(config, runs, summaries, dir, options.png, rep);
+  plot_across(config, runs, summaries, out, options.png, rep);
   if (have_gnuplot()) {
     rep.gnuplot = true;
-    if (!rep.scripts.empty()) run_gnuplot(dir, rep.scripts);
+    if (!rep.scripts.empty()) render(out, rep);
   } else {
     rep.figures.clear();
   }
+  out.commit();
   return rep;
 }
 

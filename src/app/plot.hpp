@@ -2,6 +2,7 @@
 // user can restyle it. Without gnuplot the data and scripts are still written.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -10,9 +11,12 @@
 
 namespace armplan {
 
+class StagedOutputs;
+
 struct PlotOptions {
   int snapshots = 11;  // arm snapshots on the Cartesian path
   int frames = 60;     // frames of the animated GIF
+  std::vector<std::filesystem::path> inputs;  // files the figures must never replace
 };
 
 struct PlotReport {
@@ -32,6 +36,8 @@ struct BenchPlotOptions {
   bool per_scenario = true;  // each scenario's convergence, ECDF and criteria figures
   // When not empty: those figures for these scenarios only.
   std::vector<std::string> only_scenarios;
+  // Files the figures must never replace, beside the bench folder's own.
+  std::vector<std::filesystem::path> inputs;
 };
 
 // The paper's figures for one solution (figs. 4-11): Cartesian path with
@@ -58,6 +64,10 @@ PlotReport plot_bench(const bench::BenchFolder& bench,
 
 // Whether gnuplot is on the PATH.
 bool have_gnuplot();
+
+// Renders the report's scripts in the staging folder of `out` and adopts
+// its figures (each checked whole); InputError naming a figure cut short.
+void render(StagedOutputs& out, const PlotReport& rep);
 
 // Runs gnuplot scripts written in `dir` there (one process, no shell);
 // throws std::runtime_error with what gnuplot said when it fails.

@@ -71,11 +71,14 @@ int cmd_solve(const SolveArgs& a) {
             << r.wall_time_s << " s, CPU " << r.cpu_time_s << " s\n"
             << "wrote     " << (out.path() / "solution.json").string() << ", "
             << (out.path() / "trajectory.csv").string() << "\n";
-  if (a.plot)
+  if (a.plot) {
+    PlotOptions po;
+    po.inputs = {out.path() / "solution.json", out.path() / "trajectory.csv"};
     print_plot_report(plot_solution(problem, r.x, scenario.name + ", " + a.solver + ", seed " +
                                                       std::to_string(a.seed),
-                                    out.path().string()),
+                                    out.path().string(), po),
                       out.path().string());
+  }
   // A trajectory that fails verification (continuous time) is not a result to
   // use: the files are written (to inspect), the exit status says so.
   const bool usable = rep.verification.feasible && std::isfinite(rep.criteria.fitness);
@@ -110,6 +113,7 @@ int cmd_plot(const PlotArgs& a) {
   PlotOptions po;
   po.snapshots = a.snapshots;
   po.frames = a.frames;
+  po.inputs = {a.path, fs::path(a.path).parent_path() / "trajectory.csv"};
   const std::string title = file.scenario.name + ", " + j.value("solver", std::string("?")) + ", seed " +
                             std::to_string(j.value("seed", 0));
   print_plot_report(plot_solution(problem, x, title, out.empty() ? "." : out, po), out.empty() ? "." : out);

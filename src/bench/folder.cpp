@@ -16,10 +16,16 @@
 namespace armplan::bench {
 namespace fs = std::filesystem;
 
+std::vector<std::string> folder_files() {
+  return {"config.json",  "runs.jsonl",  "events.jsonl",     "references.json",
+          "cost_weights.json", ".armplan.lock", "summary.md", "summary.csv",
+          "summary.json", "runs.csv", "ecdf.csv", "convergence.csv",
+          "ecdf_aggregated.csv", "scaling.csv"};
+}
+
 std::map<std::string, CostWeights> load_cost_weights(const fs::path& path) {
-  if (!fs::exists(path)) return {};
-  const std::optional<std::string> text = read_file_text(path);
-  if (!text) throw InputError(path.string() + ": cannot be read");
+  const std::optional<std::string> text = read_optional_input(path, "cost weights", kMaxSideFileBytes);
+  if (!text) return {};
   return parse_cost_weights(*text, path.string());
 }
 

@@ -5,7 +5,9 @@
 #include <map>
 #include <sstream>
 
+#include "bench/folder.hpp"
 #include "bench/writers.hpp"
+#include "util/outputs.hpp"
 #include "armplan/io/scenario_yaml.hpp"
 #include "util/numbers.hpp"
 
@@ -14,8 +16,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The IOHprofiler "function": the scenario's family, as a file-name tag.
-std::string ioh_family(const std::string& scenario) { return file_tag(family_of(scenario)); }
+// The IOHprofiler "function": the scenario's family (its files named by its
+// file_tag).
+std::string ioh_family(const std::string& scenario) { return family_of(scenario); }
 
 std::string value(double v) {
   if (std::isinf(v)) return v > 0 ? "Inf" : "-Inf";
@@ -48,9 +51,12 @@ std::vector<std::string> write_ioh(const Config& c, const std::vector<RunRecord>
   std::map<std::string, int> func_id;
   for (const std::string& s : c.scenarios)
     func_id.emplace(ioh_family(s), static_cast<int>(func_id.size()) + 1);
-  std::vector<std::string> files;
+  ProtectedPaths inputs({}, "the bench folder");
+  if (!c.out.empty())
+    for (const std::string& f : folder_files()) inputs.add(fs::path(c.out) / f);
+  StagedOutputs staged(out, "--out", "armplan export", inputs);
   for (const std::string& solver : c.solvers) {
-    const fs::path dir = fs::path(out) / file_tag(solver);
+    const fs::path dir = file_tag(solver);
     // family -> dimension -> (.info entries, .dat blocks)
     std::map<std::string, std::map<int, std::pair<std::string, std::string>>> content;
     for (const std::string& scenario : c.scenarios)
@@ -58,7 +64,7 @@ std::vector<std::string> write_ioh(const Config& c, const std::vector<RunRecord>
         const std::string family = ioh_family(scenario);
         auto& [info, dat] = content[family][dimension.at(scenario)];
         // The verified best-so-far (the history); a run whose answer fails
-        // the dense verification counts as reaching nothing, as in every
+        // verification (continuous time) counts as reaching nothing, as in every
         // table: its block is its last evaluation at Inf.
         double last = INFINITY;
         std::ostringstream block;
@@ -76,27 +82,24 @@ std::vector<std::string> write_ioh(const Config& c, const std::vector<RunRecord>
       }
     for (const auto& [family, dims] : content) {
       const std::string id = std::to_string(func_id.at(family));
-      const std::string folder = "data_f" + id + "_" + family;
+      const std::string folder = "data_f" + id + "_" + file_tag(family);
       std::ostringstream info;
       for (const auto& [d, entry] : dims) {
         const std::string dat = folder + "/IOHprofiler_f" + id + "_DIM" + std::to_string(d) + ".dat";
         info << "suite = 'armplan', funcId = " << id << ", funcName = " << quoted(family)
              << ", DIM = " << d << ", maximization = F, algId = " << quoted(solver)
              << ", algInfo = 'armplan bench'\n"
-             << "% best-so-far paper fitness (minimised) over the points that pass the dense "
-                "verification, at the exact call of each improvement; evaluations = problem "
+             << "% best-so-far paper fitness (minimised) over the points that pass "
+                "verification (continuous time), at the exact call of each improvement; evaluations = problem "
                 "calls\n"
              << dat << ", " << entry.first << "\n";
-        fs::create_directories(dir / folder);
-        write_atomic(dir / dat, entry.second);
-        files.push_back((fs::path(file_tag(solver)) / dat).string());
+        staged.write((dir / dat).string(), entry.second);
       }
-      const std::string name = "IOHprofiler_f" + id + "_" + family + ".info";
-      write_atomic(dir / name, info.str());
-      files.push_back((fs::path(file_tag(solver)) / name).string());
+      const std::string name = "IOHprofiler_f" + id + "_" + file_tag(family) + ".info";
+      staged.write((dir / name).string(), info.str());
     }
   }
-  return files;
+  return staged.commit();
 }
 
 }  // namespace armplan::bench

@@ -9,6 +9,7 @@
 #include "armplan/bench/bench.hpp"
 #include "bench/json.hpp"
 #include "util/files.hpp"
+#include "util/names.hpp"
 #include "armplan/core/input_error.hpp"
 #include "armplan/io/scenario_yaml.hpp"
 #include "armplan/suite/suite.hpp"
@@ -40,8 +41,12 @@ const nlohmann::json& member(const nlohmann::json& j, const std::string& name) {
 }
 long whole(const nlohmann::json& j, const std::string& name, long lo, long hi) {
   if (!j.is_number_integer()) bad(name, "not a whole number");
-  if (j.is_number_unsigned() ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)
-                             : j.get<long>() < lo || j.get<long>() > hi)
+  // An unsigned value is >= 0: checked against both bounds as one.
+  const bool out = j.is_number_unsigned()
+                       ? j.get<std::uint64_t>() > static_cast<std::uint64_t>(hi) ||
+                             (lo > 0 && j.get<std::uint64_t>() < static_cast<std::uint64_t>(lo))
+                       : j.get<long>() < lo || j.get<long>() > hi;
+  if (out)
     bad(name, "out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return j.get<long>();
 }
@@ -213,13 +218,16 @@ RunRecord run_from_json(const nlohmann::json& j) {
 
 std::vector<RunRecord> read_runs(const std::string& path, int* dropped) {
   if (dropped) *dropped = 0;
-  const std::optional<std::string> text = read_file_text(path);
+  const std::optional<std::string> text = read_optional_input(path, "runs file", kMaxRunsBytes);
   return text ? parse_runs(*text, path, dropped) : std::vector<RunRecord>{};
 }
 
 std::vector<RunRecord> parse_runs(const std::string& text, const std::string& path, int* dropped) {
   std::vector<RunRecord> runs;
   if (dropped) *dropped = 0;
+  // A kill can cut the last line short: then it has no newline. A last line
+  // that has one is a whole record, and an error like any other if invalid.
+  const bool cut = !text.empty() && text.back() != '\n';
   std::istringstream in(text);
   std::string line;
   std::vector<std::string> lines;
@@ -234,7 +242,7 @@ std::vector<RunRecord> parse_runs(const std::string& text, const std::string& pa
       runs.push_back(run_from_json(nlohmann::json::parse(lines[i])));
       runs.back().line = numbers[i];
     } catch (const std::exception& e) {
-      if (i + 1 == lines.size()) {  // the line a kill cut short
+      if (i + 1 == lines.size() && cut) {  // the line a kill cut short
         if (dropped) ++*dropped;
         continue;
       }
@@ -266,8 +274,9 @@ nlohmann::ordered_json config_json(const Config& c) {
 
 Config read_config(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "config.json").string();
-  const std::optional<std::string> text = read_file_text(path);
-  if (!text) throw InputError("bench folder '" + dir + "': no readable config.json");
+  const std::optional<std::string> text =
+      read_optional_input(path, "bench configuration", kMaxSideFileBytes);
+  if (!text) throw InputError("bench folder '" + dir + "': no config.json");
   Config c = parse_config(*text, path);
   c.out = dir;
   return c;
@@ -283,6 +292,9 @@ Config parse_config(const std::string& text, const std::string& path) {
     c.scenarios = texts(at("scenarios"), "scenarios");
     c.solvers = texts(at("solvers"), "solvers");
     c.seeds = static_cast<int>(whole(at("seeds"), "seeds", 1, 1'000'000));
+    for (const auto* names : {&c.scenarios, &c.solvers})
+      if (const std::string twice = first_duplicate(*names); !twice.empty())
+        bad(names == &c.scenarios ? "scenarios" : "solvers", quote_value(twice) + " is listed twice");
     return c;
   } catch (const std::exception& e) {
     throw InputError(path + ": not a bench configuration (" + e.what() + ")");

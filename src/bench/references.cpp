@@ -13,9 +13,8 @@
 namespace armplan::bench {
 
 References load_references(const std::string& path, bool may_be_missing) {
-  const std::optional<std::string> text = read_file_text(path);
+  const std::optional<std::string> text = read_optional_input(path, "references", kMaxSideFileBytes);
   if (!text) {
-    if (std::filesystem::exists(path)) throw InputError("references '" + path + "' cannot be read");
     if (!may_be_missing)
       throw InputError("references '" + path + "': no such file (--update-references makes one)");
     return {};

@@ -1,6 +1,12 @@
 // The bench's outputs: summary.md, summary.csv, summary.json, runs.csv,
 // ecdf.csv, convergence.csv, each from the aggregates.
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -11,6 +17,7 @@
 #include "armplan/bench/tables.hpp"
 #include "bench/writers.hpp"
 #include "util/files.hpp"
+#include "util/hash.hpp"
 #include "armplan/trajectory/scenario.hpp"
 
 namespace armplan::bench {
@@ -26,20 +33,43 @@ std::string fmt(double v, int precision) {
 
 std::string file_tag(const std::string& text) {
   std::string t;
-  for (char c : text) t += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  for (char c : text.substr(0, 60)) t += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  char hash[9];
+  std::snprintf(hash, sizeof hash, "%08x", static_cast<unsigned>(fnv1a(text) >> 32));
+  t += '-';
+  t.append(hash);
   return t;
 }
 
+std::string csv_text(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 void write_atomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
+  // A hidden temporary of this process beside the file; one a killed
+  // writer left is removed first.
+  std::string stem(".");
+  stem.append(path.filename().string()).append(".tmp-");
+  std::error_code ec;
+  for (fs::directory_iterator it(path.parent_path().empty() ? "." : path.parent_path(), ec), end;
+       !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(stem, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + stem.size(), nullptr, 10);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+  const fs::path tmp = path.parent_path() / std::string(stem).append(std::to_string(::getpid()));
   try {
     write_file_synced(tmp, text);  // a full disk shows here
   } catch (const std::system_error& e) {
-    std::error_code ec;
     fs::remove(tmp, ec);
     throw std::runtime_error("cannot write " + path.string() + " (" + e.code().message() + ")");
   }
-  std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
@@ -80,7 +110,7 @@ std::string md_scenario(const ScenarioSummary& s) {
 std::string csv_scenario(const ScenarioSummary& s) {
   std::ostringstream csv;
   for (const SolverSummary& v : s.solvers) {
-    csv << s.scenario << "," << v.solver << "," << v.runs << "," << v.feasible << ","
+    csv << csv_text(s.scenario) << "," << csv_text(v.solver) << "," << v.runs << "," << v.feasible << ","
         << fmt(v.best, 8) << "," << fmt(v.median, 8) << "," << fmt(v.mean, 8) << ","
         << fmt(v.worst, 8) << "," << fmt(v.stddev, 8) << "," << fmt(s.f_ref, 8);
     for (size_t k = 0; k < v.successes.size(); ++k) {
@@ -140,8 +170,8 @@ void curves_csv(const std::string& scenario, const Curves& c, std::ostream& ecdf
                 std::ostream& conv) {
   for (const Curves::Series& s : c.series)
     for (size_t k = 0; k < c.grid.size(); ++k) {
-      ecdf << scenario << "," << s.solver << "," << c.grid[k] << "," << fmt(s.ecdf[k], 6) << "\n";
-      conv << scenario << "," << s.solver << "," << c.grid[k] << "," << fmt(s.q25[k], 6) << ","
+      ecdf << csv_text(scenario) << "," << csv_text(s.solver) << "," << c.grid[k] << "," << fmt(s.ecdf[k], 6) << "\n";
+      conv << csv_text(scenario) << "," << csv_text(s.solver) << "," << c.grid[k] << "," << fmt(s.q25[k], 6) << ","
            << fmt(s.median[k], 6) << "," << fmt(s.q75[k], 6) << "\n";
     }
 }
@@ -152,13 +182,13 @@ std::string runs_csv(const std::vector<RunRecord>& runs) {
         "peak_torque_ratio,min_clearance,eval_fitness,eval_objective,eval_gradient,"
         "eval_constraints,eval_jacobian,evaluations,wall_time_s,cpu_time_s,status,verdict\n";
   for (const RunRecord& r : runs)
-    rc << r.scenario << ",\"" << r.solver << "\"," << r.seed << "," << r.budget << ","
+    rc << csv_text(r.scenario) << "," << csv_text(r.solver) << "," << r.seed << "," << r.budget << ","
        << fmt(r.fitness, 8) << "," << fmt(r.f_ot, 8) << "," << fmt(r.f_q, 8) << ","
        << fmt(r.f_c, 8) << "," << fmt(r.t_T, 8) << "," << r.collision << "," << r.feasible << ","
        << fmt(r.peak_torque_ratio, 8) << "," << fmt(r.min_clearance, 8) << "," << r.counts.fitness
        << "," << r.counts.objective << "," << r.counts.gradient << "," << r.counts.constraints
        << "," << r.counts.jacobian << "," << r.evaluations << "," << fmt(r.wall_time_s, 4) << ","
-       << fmt(r.cpu_time_s, 4) << "," << r.status << "," << verdict(r) << "\n";
+       << fmt(r.cpu_time_s, 4) << "," << csv_text(r.status) << "," << verdict(r) << "\n";
   return rc.str();
 }
 
@@ -225,13 +255,13 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   for (const AggregatedEcdf& e : aggregated_ecdfs(c, runs, summaries))
     for (const auto& [solver, fr] : e.fractions)
       for (size_t k = 0; k < e.grid.size(); ++k)
-        agg << e.group << "," << to_string(e.axis) << ",\"" << solver << "\","
+        agg << csv_text(e.group) << "," << to_string(e.axis) << "," << csv_text(solver) << ","
             << (e.axis == Axis::cpu_seconds ? fmt(e.grid[k], 6) : fmt(e.grid[k], 1)) << ","
             << fmt(fr[k], 6) << "\n";
   sc << "dimension,solver,runs,successes,aRT_1pct,aRT_1pct_fe,aRT_1pct_cpu_s\n";
   nlohmann::ordered_json js_scaling = nlohmann::ordered_json::array();
   for (const ScalingPoint& p : scaling(c, runs, summaries)) {
-    sc << p.dimension << ",\"" << p.solver << "\"," << p.runs << "," << p.successes << ","
+    sc << p.dimension << "," << csv_text(p.solver) << "," << p.runs << "," << p.successes << ","
        << fmt(p.aRT_on(Axis::evaluations), 1) << "," << fmt(p.aRT_on(Axis::fitness_equivalent), 1)
        << "," << fmt(p.aRT_on(Axis::cpu_seconds), 5) << "\n";
     js_scaling.push_back({{"dimension", p.dimension}, {"solver", p.solver}, {"runs", p.runs},
@@ -247,7 +277,9 @@ void write_outputs(const Config& c, const std::vector<RunRecord>& all) {
   for (const RunRecord& r : runs)
     if (is_lost(r))
       lost_runs.push_back({{"scenario", r.scenario}, {"solver", r.solver}, {"seed", r.seed}, {"status", r.status}});
-  if (std::ifstream ev(dir / "events.jsonl"); ev) {
+  if (const std::optional<std::string> text =
+          read_optional_input(dir / "events.jsonl", "events file", kMaxSideFileBytes)) {
+    std::istringstream ev(*text);
     std::string line;
     while (std::getline(ev, line)) {
       if (line.empty()) continue;

@@ -28,6 +28,7 @@
 #include "armplan/optimizers/chain.hpp"
 #include "optimizers/parallel.hpp"
 #include "util/files.hpp"
+#include "util/names.hpp"
 #include "armplan/core/input_error.hpp"
 #include "armplan/io/scenario_yaml.hpp"
 #include "util/numbers.hpp"
@@ -166,8 +167,25 @@ Prepared validate(const Config& c) {
   if (c.out.empty()) throw InputError("--out: an output folder is required");
   if (c.update_references && c.references.empty())
     throw InputError("--update-references: name the file with --references");
+  if (const std::string twice = first_duplicate(c.scenarios); !twice.empty())
+    throw InputError("scenario " + quote_value(twice) +
+                     " is named twice (--scenarios, --problem-suite): name it once");
+  if (const std::string twice = first_duplicate(c.solvers); !twice.empty())
+    throw InputError("solver " + quote_value(twice) +
+                     " is named twice (--solvers, --solver-set): name it once");
   Prepared p;
-  for (const std::string& s : c.scenarios) p.scenarios.emplace(s, resolve_scenario(s));
+  std::map<std::string, std::string> instances;  // definition but its name -> first name
+  for (const std::string& s : c.scenarios) {
+    Scenario scenario = resolve_scenario(s);
+    Scenario unnamed = scenario;
+    unnamed.name.clear();
+    unnamed.description.clear();
+    const auto [it, fresh] = instances.emplace(scenario_to_yaml(unnamed), s);
+    if (!fresh)
+      throw InputError("scenarios " + quote_value(it->second) + " and " + quote_value(s) +
+                       " are one instance (the same definition under two names): name it once");
+    p.scenarios.emplace(s, std::move(scenario));
+  }
   for (const std::string& s : c.solvers) p.solvers[s] = make_solver(default_registry(), s);
   // Every solver on every problem (a backend's own limits) before any run.
   for (const auto& [name, scenario] : p.scenarios) {
@@ -184,12 +202,20 @@ Prepared validate(const Config& c) {
 // runs already done (a record cut by a kill dropped and the file repaired).
 // config.json holds the scenarios' canonical definitions, so that a resume
 // on a changed definition can name the fields that changed.
-std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostream& progress) {
+// The folder is locked (FolderLock) before its runs are read: one writer at a
+// time, a second one refused at once.
+std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostream& progress,
+                                   FolderLock& lock) {
   const fs::path dir = c.out;
   const fs::path runs_path = dir / "runs.jsonl", config_path = dir / "config.json";
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
     throw InputError("--out '" + c.out + "': exists and is not a folder");
+  if (!fs::exists(dir, ec)) {
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError("--out '" + c.out + "': cannot create the folder (" + ec.message() + ")");
+  }
+  lock = FolderLock(dir, "--out");  // before anything in it is read
   const nlohmann::json config = nlohmann::json::parse(config_json(c).dump());
   nlohmann::json definitions = nlohmann::json::object();
   for (const auto& [name, scenario] : p.scenarios) definitions[name] = scenario_to_yaml(scenario);
@@ -198,10 +224,10 @@ std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostr
     int dropped = 0;
     done = read_runs(runs_path.string(), &dropped);
     nlohmann::json old;
-    if (fs::exists(config_path)) {
-      std::ifstream in(config_path);
+    if (const std::optional<std::string> text =
+            read_optional_input(config_path, "bench configuration", kMaxSideFileBytes)) {
       try {
-        old = nlohmann::json::parse(in);
+        old = nlohmann::json::parse(*text);
       } catch (const std::exception& e) {
         // Runs whose configuration cannot be read cannot be checked.
         throw InputError(config_path.string() + ": not valid JSON (" + e.what() +
@@ -243,11 +269,15 @@ std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostr
                        std::to_string(c.budget) + " and " + std::to_string(c.polish_top));
     // The first record of a (scenario, solver, seed, budget) wins; the others
     // are reported and left out.
+    // A lost run (its worker killed, its rank lost) is left out, to be run
+    // again.
     std::set<std::string> seen;
     std::vector<RunRecord> unique;
-    int duplicates = 0;
+    int duplicates = 0, retried = 0;
     for (RunRecord& r : done) {
-      if (seen.insert(key(r.scenario, r.solver, r.seed) + "\x1f" + std::to_string(r.budget)).second)
+      if (is_lost(r))
+        ++retried;
+      else if (seen.insert(key(r.scenario, r.solver, r.seed) + "\x1f" + std::to_string(r.budget)).second)
         unique.push_back(std::move(r));
       else
         ++duplicates;
@@ -262,19 +292,20 @@ std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostr
         final_newline = in.get() == '\n';
       }
     }
-    if (dropped > 0 || duplicates > 0 || !final_newline) {
+    if (dropped > 0 || duplicates > 0 || retried > 0 || !final_newline) {
       // Rewritten so that appends stay well formed and each run is there once.
       std::ostringstream all;
       for (const RunRecord& r : done) all << to_json(r).dump() << "\n";
       write_atomic(runs_path, all.str());
       if (dropped > 0) progress << "dropped 1 incomplete record (a run killed while being written)\n";
+      if (retried > 0)
+        progress << "running again " << retried
+                 << " runs lost before (crashed, timed out or lost with their rank)\n";
       if (duplicates > 0)
         progress << "left out " << duplicates
                  << " duplicate records (the first record of each run is kept)\n";
     }
   } else {
-    fs::create_directories(dir, ec);
-    if (ec) throw InputError("--out '" + c.out + "': cannot create the folder (" + ec.message() + ")");
     std::ofstream probe(runs_path, std::ios::app);
     if (!probe) throw InputError("--out '" + c.out + "': the folder is not writable");
   }
@@ -284,10 +315,11 @@ std::vector<RunRecord> open_folder(const Config& c, const Prepared& p, std::ostr
   return done;
 }
 
+// The planned runs without a record of a result (none, or one of a lost run).
 std::vector<Job> pending(const Config& c, const std::vector<RunRecord>& done) {
   std::set<std::string> have;
   for (const RunRecord& r : done)
-    if (r.budget == c.budget) have.insert(key(r.scenario, r.solver, r.seed));
+    if (r.budget == c.budget && !is_lost(r)) have.insert(key(r.scenario, r.solver, r.seed));
   std::vector<Job> jobs;
   for (const std::string& s : c.scenarios)
     for (const std::string& v : c.solvers)
@@ -416,7 +448,7 @@ std::unique_ptr<Session> open_session(const Config& config, std::ostream& progre
     for (const auto& [id, r] : s->refs) c.reference_values[id] = r.fitness;
   }
   s->p = validate(c);
-  s->done = open_folder(c, s->p, progress);
+  s->done = open_folder(c, s->p, progress, s->lock);
   // runs.jsonl writable before anything else is written or said.
   s->runs_file = (fs::path(c.out) / "runs.jsonl").string();
   s->out.open(s->runs_file, std::ios::app);
@@ -445,9 +477,13 @@ int close_session(Session& s, std::ostream& progress) {
     save_references((fs::path(c.out) / "references.json").string(), used);
   }
   write_outputs(c, s.done);
-  if (s.lost > 0)
-    progress << s.lost << " runs lost (crashed, timed out, or lost with their rank; status in runs.jsonl)\n";
-  return s.lost;
+  // Every planned run without a record of a result: this session's lost
+  // runs, and any other the folder lacks.
+  const int missing = static_cast<int>(pending(c, s.done).size());
+  if (missing > 0)
+    progress << missing << " runs have no result (crashed, timed out, or lost with their rank; "
+                           "status in runs.jsonl; --resume runs them again)\n";
+  return missing;
 }
 
 Progress::Progress(std::ostream& os, size_t total)
@@ -508,6 +544,10 @@ int run(const Config& config, std::ostream& progress) {
     detail::Progress bar(progress, jobs.size());
     auto worker = [&]() {
       while (const std::optional<size_t> i = scheduler.take()) {
+        if (c.stop && c.stop->load()) {
+          scheduler.stop();
+          break;
+        }
         try {
           RunRecord rec = detail::run_job(c, s.p, jobs[*i], in_worker[*i]);
           scheduler.done(*i);
@@ -526,6 +566,9 @@ int run(const Config& config, std::ostream& progress) {
     for (auto& t : pool) t.join();
   }
   if (error) std::rethrow_exception(error);
+  if (c.stop && c.stop->load())
+    throw std::runtime_error("the bench was stopped: its " + std::to_string(s.done.size()) +
+                             " completed runs are in " + s.runs_file + " (--resume goes on)");
   return detail::close_session(s, progress);
 }
 

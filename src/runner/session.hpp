@@ -21,6 +21,7 @@
 #include "armplan/bench/references.hpp"
 #include "armplan/optimizers/optimizer.hpp"
 #include "armplan/trajectory/scenario.hpp"
+#include "util/files.hpp"
 
 namespace armplan::bench::detail {
 
@@ -69,12 +70,14 @@ struct Session {
 
   std::string runs_file;
   std::ofstream out;
+  FolderLock lock;  // held until the session ends: one writer per folder
 };
 
 // Validates (InputError), opens or resumes config.out, measures the cost
 // weights and lists the pending jobs; nothing is run.
 std::unique_ptr<Session> open_session(const Config& config, std::ostream& progress);
-// References and outputs from every run of the folder; returns s.lost.
+// References and outputs from every run of the folder; returns how many
+// planned runs have no result.
 int close_session(Session& s, std::ostream& progress);
 
 class Progress {

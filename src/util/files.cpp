@@ -1,6 +1,7 @@
 #include "util/files.hpp"
 
 #include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -9,6 +10,7 @@
 #include "armplan/core/input_error.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 namespace armplan {
@@ -69,6 +71,65 @@ std::string read_input_file(const std::filesystem::path& path, const std::string
   std::optional<std::string> text = read_file_text(path);
   if (!text) throw InputError(name + " cannot be read");
   return std::move(*text);
+}
+
+std::optional<std::string> read_optional_input(const std::filesystem::path& path,
+                                               const std::string& what, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) return std::nullopt;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  const std::string name = what + " '" + path.string() + "'";
+  if (st.type() != std::filesystem::file_type::regular) {
+    const char* kind = st.type() == std::filesystem::file_type::directory ? "a folder"
+                       : st.type() == std::filesystem::file_type::fifo    ? "a FIFO"
+                       : st.type() == std::filesystem::file_type::character ||
+                               st.type() == std::filesystem::file_type::block
+                           ? "a device"
+                       : st.type() == std::filesystem::file_type::not_found ? "a broken link"
+                                                                            : "not a regular file";
+    throw InputError(name + " is " + kind + ", not a regular file");
+  }
+  return read_input_file(path, what, max_bytes);
+}
+
+FolderLock::FolderLock(const std::filesystem::path& dir, const std::string& option) {
+  const std::filesystem::path path = dir / ".armplan.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) {
+    const int err = errno;
+    if (err == EACCES || err == EROFS || err == EPERM)
+      throw InputError(option + " '" + dir.string() + "': the folder is not writable");
+    throw InputError(option + " '" + dir.string() + "': cannot create its lock file (" +
+                     std::strerror(err) + ")");
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : std::string();
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    throw InputError(option + " '" + dir.string() + "': another armplan bench" +
+                     (pid.empty() ? std::string() : " (pid " + pid + ")") +
+                     " is writing this folder; wait for it to end, or choose another " + option);
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+    // The lock holds without the pid; a second writer is refused all the same.
+  }
+}
+
+FolderLock& FolderLock::operator=(FolderLock&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 }  // namespace armplan

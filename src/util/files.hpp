@@ -29,4 +29,35 @@ std::optional<std::string> read_file_text(const std::filesystem::path& path);
 std::string read_input_file(const std::filesystem::path& path, const std::string& what,
                             std::uintmax_t max_bytes);
 
+// An input file that may be absent: its text, or nothing if there is no
+// such path; InputError as read_input_file's for anything but a regular file
+// of at most `max_bytes`.
+std::optional<std::string> read_optional_input(const std::filesystem::path& path,
+                                               const std::string& what, std::uintmax_t max_bytes);
+
+// Size limits of a bench folder's files when read: its records, and the
+// small files beside them (configuration, references, weights, events).
+inline constexpr std::uintmax_t kMaxRunsBytes = std::uintmax_t{1} << 30;       // 1 GiB
+inline constexpr std::uintmax_t kMaxSideFileBytes = std::uintmax_t{64} << 20;  // 64 MiB
+
+// An advisory lock (flock) on DIR/.armplan.lock, held while the object lives
+// (its file descriptor closed on exec: a child process never holds it); the
+// holder's pid is written in the file. A second lock on the folder, in this
+// process or another, throws InputError at once naming `option`, the folder
+// and the holder's pid.
+class FolderLock {
+ public:
+  FolderLock() = default;
+  FolderLock(const std::filesystem::path& dir, const std::string& option);
+  FolderLock(FolderLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  FolderLock& operator=(FolderLock&& o) noexcept;
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  ~FolderLock();
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace armplan
