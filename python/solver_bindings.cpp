@@ -136,9 +136,6 @@ std::string register_python(const std::string& name, py::object fn, bool local, 
   if (!PyCallable_Check(fn.ptr())) throw py::type_error("register_solver: fn is not callable");
   if (name.empty())
     throw InputError("register_solver: name '': a solver needs a name (it is run as python:NAME)");
-  if (name.find('>') != std::string::npos)
-    throw InputError("register_solver: name " + quote_value(name) +
-                     ": '>' joins the stages of a chain, so it cannot be in a name");
   if (budget < 1) throw InputError("register_solver: default_budget must be >= 1, got " +
                                    std::to_string(budget));
   const std::string key = "python:" + name;

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -82,4 +83,45 @@ TEST(BadInputs, CommandCatalogue) {
     EXPECT_FALSE(fs::exists(out)) << args << ": partial output";
   }
   EXPECT_GE(cases, 10);
+}
+
+// The catalogue of bad bench folders and outputs (bench-folders.txt): each
+// case's set-up breaks a fresh copy of a small bench folder; the command
+// gives its one line, its exit status, nothing on stdout, and leaves every
+// file of the folder as it was.
+TEST(BadInputs, BenchFolderCatalogue) {
+  const fs::path good = fresh("catalogue-bench");
+  const CmdRun made = run_armplan("bench --scenarios paper-free --solvers random --seeds 1 --budget 200 --out " +
+                                  good.string());
+  ASSERT_EQ(made.code, 0) << made.err;
+  std::ifstream in(fs::path(ARMPLAN_SOURCE_DIR) / "tests" / "bad-inputs" / "bench-folders.txt");
+  std::string line;
+  int cases = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t a = line.find(" | "), b = line.find(" | ", a + 3), c = line.find(" | ", b + 3);
+    ASSERT_NE(c, std::string::npos) << line;
+    ++cases;
+    const fs::path bench = fresh("catalogue-" + std::to_string(cases));
+    fs::copy(good, bench, fs::copy_options::recursive);
+    const std::string setup = replace_all(line.substr(a + 3, b - a - 3), "{bench}", bench.string());
+    ASSERT_EQ(std::system(setup.c_str()), 0) << setup;
+    std::map<std::string, std::string> before;
+    for (const auto& e : fs::recursive_directory_iterator(bench))
+      if (e.path().filename() != ".armplan.lock")
+        before[e.path().string()] = fs::is_regular_file(e.symlink_status()) && e.file_size() < (1 << 20)
+                                        ? slurp(e.path()) : "(not read)";
+    const std::string args = replace_all(trim(line.substr(b + 3, c - b - 3)), "{bench}", bench.string());
+    const CmdRun r = run_armplan_in("timeout 60 ", args);
+    EXPECT_EQ(r.code, std::stoi(line.substr(0, a))) << args;
+    EXPECT_EQ(r.err, replace_all(line.substr(c + 3), "{bench}", bench.string()) + "\n") << args;
+    EXPECT_EQ(r.out, "") << args;
+    std::map<std::string, std::string> after;
+    for (const auto& e : fs::recursive_directory_iterator(bench))
+      if (e.path().filename() != ".armplan.lock")
+        after[e.path().string()] = fs::is_regular_file(e.symlink_status()) && e.file_size() < (1 << 20)
+                                       ? slurp(e.path()) : "(not read)";
+    EXPECT_TRUE(before == after) << args << ": the folder changed";
+  }
+  EXPECT_GE(cases, 15);
 }

@@ -409,6 +409,46 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   EXPECT_NE(md.find("| random | 1/3 |"), std::string::npos) << md;
 }
 
+// A run lost with its worker (killed by a signal) is run again by --resume:
+// the first bench exits non-zero with the run missing, the resumed one gives
+// it the record the same run gives in this process, and exits 0.
+TEST(BenchWorkers, ALostRunIsRunAgainOnResume) {
+  const fs::path dir = fresh("workers-retry");
+  fs::create_directories(dir);
+  const fs::path script = dir / "worker.sh";
+  {
+    std::ofstream f(script);
+    f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
+         "  prev=$a\ndone\n"
+         "if [ \"$seed\" = 2 ]; then kill -KILL $$; fi\n"
+         "exec " << ARMPLAN_EXE << " \"$@\"\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  Config c = bench_config((dir / "bench"), {"paper-free"}, {"random"}, 3, 300);
+  c.worker = script.string();
+  c.isolate = true;
+  EXPECT_EQ(run_quietly(c), 1);  // seed 2 has no result
+  auto runs = read_runs(c.out + "/runs.jsonl");
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_TRUE(is_lost(runs[1]) || is_lost(runs[0]) || is_lost(runs[2]));
+  c.worker = ARMPLAN_EXE;
+  c.resume = true;
+  EXPECT_EQ(run_quietly(c), 0);
+  runs = read_runs(c.out + "/runs.jsonl");
+  ASSERT_EQ(runs.size(), 3u);  // the lost record replaced, not kept beside
+  std::set<std::uint64_t> seeds;
+  for (const RunRecord& r : runs) {
+    EXPECT_FALSE(is_lost(r)) << r.seed;
+    seeds.insert(r.seed);
+    if (r.seed != 2) continue;
+    const RunRecord here = execute_job(c, r.scenario, r.solver, 2);
+    EXPECT_EQ(r.x, here.x);
+    EXPECT_EQ(r.fitness, here.fitness);
+    EXPECT_EQ(r.history, here.history);
+  }
+  EXPECT_EQ(seeds, (std::set<std::uint64_t>{1, 2, 3}));
+}
+
 // All pairs within a scenario, by hand: A = {1, 2, 3}, B = {4, 5, 6},
 // C = {7, 8, 9} (three seeds each): every pair is fully separated, U = 9
 // (each of a's 3 runs below each of b's 3), exact two-sided p = 2 / C(6, 3)

@@ -1,5 +1,8 @@
 #include "app/pareto.hpp"
 
+#include "app/plot.hpp"
+#include "util/outputs.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -210,6 +213,7 @@ std::vector<std::string> write_pareto(const ParetoResult& r, const std::string& 
                                       OutputDir& out) {
   std::vector<std::string> written;
   const std::string dir = out.path().string();
+  std::string dat_text, gp_text;  // the figure's data and script
   {
     std::ostringstream csv;
     csv << std::setprecision(10)
@@ -271,12 +275,13 @@ std::vector<std::string> write_pareto(const ParetoResult& r, const std::string& 
     block(r.nsga2);
     block(r.moead);
     block({r.weighted});
-    out.stage("front.dat", dat.str());
+    dat_text = dat.str();
+    out.stage("front.dat", dat_text);
     std::ostringstream gp;
     gp << "# Written by armplan pareto; run with: gnuplot front.gp\n"
        << "reset\nset terminal svg size 800,560 dynamic enhanced font 'Sans,12'\n"
        << "set output 'front.svg'\n"
-       << "set title 'Trade-off front: " << scenario << "' noenhanced\n"
+       << "set title " << gnuplot_string("Trade-off front: " + scenario) << " noenhanced\n"
        << "set xlabel 't_T [s]'\nset ylabel 'path cost f_q + f_c'\nset key top right\nset grid\n"
        << "plot 'front.dat' index 0 with linespoints lw 2 pt 7 lc rgb '#1f77b4' title "
           "'epsilon-constraint (Ipopt)', \\\n"
@@ -285,15 +290,23 @@ std::vector<std::string> write_pareto(const ParetoResult& r, const std::string& 
        << "     '' index 3 with points pt 5 ps 1.8 lc rgb 'black' title 'paper weights (1, 2, 2, 1)'\n"
        << "set terminal pngcairo size 800,560 enhanced font 'Sans,11'\nset output 'front.png'\nreplot\n"
        << "unset output\n";
-    out.stage("front.gp", gp.str());
+    gp_text = gp.str();
+    out.stage("front.gp", gp_text);
     out.commit();
     for (const char* f : {"front.csv", "front.json", "front.dat", "front.gp"})
       written.push_back((out.path() / f).string());
   }
   if (have_gnuplot()) {
-    draw_gnuplot(dir, {"front.gp"});
-    written.push_back(dir + "/front.svg");
-    written.push_back(dir + "/front.png");
+    // Drawn in a staging folder from copies of the data and script, the
+    // figures checked whole, then renamed into place.
+    StagedOutputs figures(dir, "--out", "armplan pareto");
+    figures.scratch("front.dat", dat_text);
+    figures.scratch("front.gp", gp_text);
+    PlotReport rep;
+    rep.scripts = {"front.gp"};
+    rep.figures = {"front.svg", "front.png"};
+    render(figures, rep);
+    for (const std::string& f : figures.commit()) written.push_back(dir + "/" + f);
   }
   return written;
 }

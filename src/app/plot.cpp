@@ -154,6 +154,8 @@ std::string num(double v) {
 
 bool have_gnuplot() { return !find_gnuplot().empty(); }
 
+std::string gnuplot_string(const std::string& text) { return gp_str(text); }
+
 void render(StagedOutputs& out, const PlotReport& rep) {
   run_gnuplot(out.staging(), rep.scripts);
   for (const std::string& f : rep.figures) out.adopt(f);

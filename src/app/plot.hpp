@@ -62,6 +62,10 @@ PlotReport plot_bench(const bench::BenchFolder& bench,
                       const std::vector<bench::ScenarioSummary>& summaries, const std::string& dir,
                       const BenchPlotOptions& options = {});
 
+// A text as a gnuplot string literal (single-quoted, a quote doubled,
+// control characters as spaces, invalid UTF-8 as '?'): never code.
+std::string gnuplot_string(const std::string& text);
+
 // Whether gnuplot is on the PATH.
 bool have_gnuplot();
 

@@ -138,6 +138,11 @@ void StagedOutputs::write(const std::string& rel, std::string_view text) {
   staged_.push_back(rel);
 }
 
+void StagedOutputs::scratch(const std::string& rel, std::string_view text) {
+  write(rel, text);
+  staged_.pop_back();
+}
+
 void StagedOutputs::adopt(const std::string& rel) {
   const fs::path p = staging_ / rel;
   check_rendered(p, (dir_ / rel).string());

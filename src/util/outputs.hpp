@@ -60,6 +60,9 @@ class StagedOutputs {
   // A file `rel` (a path inside the folder) with `text`, written and synced
   // in the staging folder; InputError naming the file when it cannot be.
   void write(const std::string& rel, std::string_view text);
+  // A helper file in the staging folder (a renderer's input): written, never
+  // committed.
+  void scratch(const std::string& rel, std::string_view text);
   // A file `rel` that another program made in the staging folder, counted
   // once checked whole (check_rendered) and synced.
   void adopt(const std::string& rel);
