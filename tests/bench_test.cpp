@@ -18,6 +18,7 @@
 #include <iomanip>
 #include <map>
 #include <set>
+#include <atomic>
 #include <tuple>
 #include <sstream>
 #include <thread>
@@ -447,6 +448,49 @@ TEST(BenchWorkers, ALostRunIsRunAgainOnResume) {
     EXPECT_EQ(r.history, here.history);
   }
   EXPECT_EQ(seeds, (std::set<std::uint64_t>{1, 2, 3}));
+}
+
+// Config::stop (Python's Ctrl-C): the run under way ends at its next problem
+// call and is not recorded, no further run starts, run() throws and writes
+// no summary; the runs completed before stay, and --resume does the rest.
+TEST(BenchStop, TheRunUnderWayEndsAndIsNotRecorded) {
+  const fs::path dir = fresh("stop");
+  std::atomic<bool> stop{false};
+  Config c = bench_config(dir, {"paper-free"}, {"ga"}, 3, 150000);
+  c.jobs = 1;
+  c.stop = &stop;
+  std::exception_ptr error;
+  std::chrono::steady_clock::time_point stopped_at, returned_at;
+  std::thread bench([&] {
+    try {
+      run_quietly(c);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    returned_at = std::chrono::steady_clock::now();
+  });
+  const fs::path runs = dir / "runs.jsonl";
+  while (!fs::exists(runs) || read_runs(runs.string()).empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  stop = true;
+  stopped_at = std::chrono::steady_clock::now();
+  bench.join();
+  EXPECT_TRUE(error != nullptr);
+  const auto kept = read_runs(runs.string());
+  ASSERT_EQ(kept.size(), 1u);
+  EXPECT_EQ(kept[0].seed, 1u);
+  EXPECT_EQ(kept[0].evaluations, 150000);  // the completed run, whole
+  EXPECT_FALSE(fs::exists(dir / "summary.md"));
+  // The second run was stopped, not waited for: the bench returned in a
+  // small part of the time one run takes.
+  const double after = std::chrono::duration<double>(returned_at - stopped_at).count();
+  EXPECT_LT(after, 0.5 * kept[0].wall_time_s) << after << " s after the stop";
+  c.stop = nullptr;
+  c.resume = true;
+  EXPECT_EQ(run_quietly(c), 0);
+  const auto all = read_runs(runs.string());
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[1].x, execute_job(c, "paper-free", "ga", all[1].seed).x);
 }
 
 // All pairs within a scenario, by hand: A = {1, 2, 3}, B = {4, 5, 6},

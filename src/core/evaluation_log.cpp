@@ -51,6 +51,7 @@ void EvaluationLog::start(clockid_t cpu_clock) {
 }
 
 long EvaluationLog::room() const {
+  if (stop_ && stop_->load(std::memory_order_relaxed)) return 0;
   std::lock_guard<std::mutex> lock(mutex_);
   return limit_ > 0 ? std::max(0L, limit_ - next_) : LONG_MAX;
 }

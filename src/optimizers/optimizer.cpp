@@ -57,6 +57,7 @@ Result Optimizer::minimize(const Problem& problem, const RunOptions& o) const {
 
   EvaluationLog log(ctx.budget);
   log.limit(ctx.budget);  // a hard limit: the call after the last one allowed throws
+  log.stop_when(o.stop);
   const EvalCounts before = problem.counts();
   // One thread: that thread's CPU time (other runs may share the process);
   // several: the process' (a run with threads owns its process).

@@ -69,6 +69,7 @@ RunRecord execute(const std::string& scenario_name, const Scenario& scenario,
   o.budget = c.budget;
   o.threads = 1;
   o.polish_top = c.polish_top;
+  o.stop = c.stop;
   const Result r = solver.minimize(problem, o);
   RunRecord rec;
   rec.scenario = scenario_name;
@@ -551,6 +552,10 @@ int run(const Config& config, std::ostream& progress) {
         try {
           RunRecord rec = detail::run_job(c, s.p, jobs[*i], in_worker[*i]);
           scheduler.done(*i);
+          if (c.stop && c.stop->load()) {  // cut short by the stop: not a result
+            scheduler.stop();
+            break;
+          }
           std::lock_guard<std::mutex> lock(mutex);
           s.append(std::move(rec));
           bar.finished_one();

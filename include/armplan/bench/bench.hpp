@@ -126,9 +126,10 @@ struct Config {
   // Under mpirun (src/runner/mpi.cpp): a rank whose run has sent no heartbeat
   // for this long is lost; its run is re-queued once.
   double rank_timeout_s = 60;
-  // When set and true: no further run starts (the runs under way end and
-  // are kept); run() then throws std::runtime_error, writing no summary.
-  // Python's armplan.bench sets it on Ctrl-C. Not under mpirun.
+  // When set and true: no further run starts, the runs under way end at
+  // their next problem call and are not recorded (RunOptions::stop); run()
+  // then throws std::runtime_error, writing no summary. Python's
+  // armplan.bench sets it on Ctrl-C. Not under mpirun.
   const std::atomic<bool>* stop = nullptr;
 };
 // What config.json holds (the configuration a resume must match).

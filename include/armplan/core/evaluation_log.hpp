@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <ctime>
 #include <exception>
+#include <atomic>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -106,6 +107,10 @@ class EvaluationLog {
   // At most `calls` counted calls (> 0; 0: no limit): the next one throws
   // BudgetExhausted. Set before the run.
   void limit(long calls) { limit_ = calls; }
+  // When `flag` is set and true, every counted call is refused as past the
+  // limit (BudgetExhausted): the run ends at its next call. Set before the
+  // run; the flag outlives it.
+  void stop_when(const std::atomic<bool>* flag) { stop_ = flag; }
 
   // Scores every smooth-form point not scored yet (uncounted) and puts the
   // calls in call order. Call once the run is over, outside its timing; the
@@ -171,6 +176,7 @@ class EvaluationLog {
   std::vector<Entry> entries_;  // in call order after finalize()
   size_t expected_ = 0;
   long limit_ = 0;
+  const std::atomic<bool>* stop_ = nullptr;
   int dimension_ = 0;
   std::vector<double> xs_;                // each call's point, by call number
   mutable std::vector<HistoryPoint> history_;  // history(), on its first call

@@ -22,6 +22,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
@@ -68,6 +69,10 @@ struct RunOptions {
   // whose improvements are each checked on the dense grid): off for a run
   // whose caller keeps only its answer (a chain's or the hybrid's stages).
   bool history = true;
+  // When set and true: the run's next problem call is refused as past its
+  // budget, so the run ends at once with what it had (a bench stopped by
+  // Ctrl-C discards such a run; --resume runs it again).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // What a solver says of its run beyond the Result's fields, as data (the
