@@ -353,6 +353,21 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
   EXPECT_EQ(family_of("paper-free"), "paper-free");
 }
 
+// A worker script in `dir`: `body` (shell lines that see the run's $seed),
+// then armplan itself.
+static fs::path worker_script(const fs::path& dir, const std::string& body) {
+  fs::create_directories(dir);
+  const fs::path script = dir / "worker.sh";
+  {
+    std::ofstream f(script);
+    f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
+         "  prev=$a\ndone\n"
+      << body << "exec " << ARMPLAN_EXE << " \"$@\"\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  return script;
+}
+
 // Worker processes (Config::worker): a run in a worker gives the record the
 // same run gives in this process (timing aside); a worker killed by a signal
 // or past the timeout loses its run only, recorded with its status, and
@@ -361,18 +376,10 @@ TEST(BenchAcrossScenarios, RankingEcdfAndScaling) {
 // (after a line of its own on stdout: the record is the worker's last line).
 TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
   const fs::path dir = fresh("workers");
-  fs::create_directories(dir);
-  const fs::path script = dir / "worker.sh";
-  {
-    std::ofstream f(script);
-    f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
-         "  prev=$a\ndone\n"
-         "if [ \"$seed\" = 2 ]; then kill -SEGV $$; fi\n"
-         "if [ \"$seed\" = 3 ]; then exec sleep 120; fi\n"
-         "echo 'a line a library printed to stdout'\n"
-         "exec " << ARMPLAN_EXE << " \"$@\"\n";
-  }
-  fs::permissions(script, fs::perms::owner_all);
+  const fs::path script = worker_script(dir,
+                                        "if [ \"$seed\" = 2 ]; then kill -SEGV $$; fi\n"
+                                        "if [ \"$seed\" = 3 ]; then exec sleep 120; fi\n"
+                                        "echo 'a line a library printed to stdout'\n");
   Config c = bench_config((dir / "bench"), {"paper-free"}, {"random", "ipopt"}, 3, 300);
   c.worker = script.string();
   c.isolate = true;
@@ -415,16 +422,7 @@ TEST(BenchWorkers, SameRecordsCrashAndTimeout) {
 // it the record the same run gives in this process, and exits 0.
 TEST(BenchWorkers, ALostRunIsRunAgainOnResume) {
   const fs::path dir = fresh("workers-retry");
-  fs::create_directories(dir);
-  const fs::path script = dir / "worker.sh";
-  {
-    std::ofstream f(script);
-    f << "#!/bin/sh\nprev=\nfor a in \"$@\"; do\n  if [ \"$prev\" = --seed ]; then seed=$a; fi\n"
-         "  prev=$a\ndone\n"
-         "if [ \"$seed\" = 2 ]; then kill -KILL $$; fi\n"
-         "exec " << ARMPLAN_EXE << " \"$@\"\n";
-  }
-  fs::permissions(script, fs::perms::owner_all);
+  const fs::path script = worker_script(dir, "if [ \"$seed\" = 2 ]; then kill -KILL $$; fi\n");
   Config c = bench_config((dir / "bench"), {"paper-free"}, {"random"}, 3, 300);
   c.worker = script.string();
   c.isolate = true;
