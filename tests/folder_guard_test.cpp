@@ -35,7 +35,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Every entry below `dir`: a regular file by its bytes, anything else by its
-// kind (a FIFO is never opened); but the lock file, whose content is the pid
+// kind (a FIFO is never opened), a large one by its size; but the lock file, whose content is the pid
 // of its last holder.
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
   std::map<std::string, std::string> out;
@@ -45,6 +45,8 @@ std::map<std::string, std::string> snapshot(const fs::path& dir) {
     if (rel == ".armplan.lock") continue;
     const fs::file_status s = e.symlink_status();
     if (fs::is_symlink(s)) out[rel] = "link to " + fs::read_symlink(e.path()).string();
+    else if (fs::is_regular_file(s) && fs::file_size(e.path()) > (1 << 20))
+      out[rel] = "a file of " + std::to_string(fs::file_size(e.path())) + " bytes";  // not read
     else if (fs::is_regular_file(s)) out[rel] = slurp(e.path());
     else out[rel] = fs::is_directory(s) ? "folder" : "special";
   }
