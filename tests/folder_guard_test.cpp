@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -223,8 +224,8 @@ TEST(Outputs, OnlyRegularFilesAreRead) {
 
 // One writer per folder: a second bench on a folder another holds is refused
 // at once, naming the holder's pid, and writes nothing; a reader works
-// beside it. Two benches started together on one new folder: one runs, the
-// other is refused, and every run is recorded once.
+// beside it. A second bench on a folder a running bench holds is refused,
+// and every run is recorded once.
 TEST(BenchFolderLock, OneWriterAtATime) {
   const fs::path b = small_bench("lock");
   const auto before = snapshot(b);
@@ -241,16 +242,21 @@ TEST(BenchFolderLock, OneWriterAtATime) {
     EXPECT_EQ(changed(snapshot(b), before), kNone);
     EXPECT_EQ(run_armplan("report " + b.string() + " --out " + (b.parent_path() / "beside.html").string()).code, 0);
   }
+  // A second bench while the first runs (it has recorded a run and has
+  // more to do): refused; the first completes, every run recorded once.
   const fs::path both = fresh("lock-both");
-  const std::string args = "bench --scenarios paper-free --solvers ga --seeds 30 --budget 3000 --jobs 1 --out " +
+  const std::string args = "bench --scenarios paper-free --solvers ga --seeds 30 --budget 16200 --jobs 1 --out " +
                            both.string() + " --resume";
-  CmdRun r1, r2;
-  std::thread t1([&] { r1 = run_armplan(args); });
-  std::thread t2([&] { r2 = run_armplan(args); });
-  t1.join();
-  t2.join();
-  EXPECT_EQ(std::min(r1.code, r2.code), 0) << r1.err << r2.err;
-  EXPECT_EQ(std::max(r1.code, r2.code), 2) << r1.err << r2.err;
+  CmdRun first;
+  std::thread t([&] { first = run_armplan(args); });
+  while (!fs::exists(both / "runs.jsonl") || bench::read_runs((both / "runs.jsonl").string()).empty())
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const CmdRun second = run_armplan(args);
+  const size_t while_running = bench::read_runs((both / "runs.jsonl").string()).size();
+  t.join();
+  EXPECT_EQ(second.code, 2) << second.err;
+  EXPECT_EQ(first.code, 0) << first.err;
+  EXPECT_LT(while_running, 30u) << "the first bench ended before the second was refused";
   const auto runs = bench::read_runs((both / "runs.jsonl").string());
   std::set<std::uint64_t> seeds;
   for (const auto& r : runs) seeds.insert(r.seed);
@@ -389,7 +395,7 @@ TEST(BenchRecords, StrictConfigAndLastRecord) {
   const std::string runs = slurp(b / "runs.jsonl");
   const std::string first = runs.substr(0, runs.find('\n') + 1);
   std::string bad = runs.substr(runs.find('\n') + 1);
-  bad.replace(bad.find("\"seed\":2"), 8, "\"seed\":-2");
+  bad.insert(bad.find("\"seed\":") + 7, "-");  // the second record's seed negative
   int dropped = -1;
   EXPECT_THROW(bench::parse_runs(first + bad, "r", &dropped), InputError);  // complete: an error
   const auto cut = bench::parse_runs(first + bad.substr(0, bad.size() - 1), "r", &dropped);
