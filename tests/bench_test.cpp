@@ -454,7 +454,8 @@ TEST(BenchWorkers, ALostRunIsRunAgainOnResume) {
 TEST(BenchStop, TheRunUnderWayEndsAndIsNotRecorded) {
   const fs::path dir = fresh("stop");
   std::atomic<bool> stop{false};
-  Config c = bench_config(dir, {"paper-free"}, {"ga"}, 3, 150000);
+  const long budget = static_cast<long>(150000 / armplan::testing_util::time_scale());  // ~1 s a run
+  Config c = bench_config(dir, {"paper-free"}, {"ga"}, 3, budget);
   c.jobs = 1;
   c.stop = &stop;
   std::exception_ptr error;
@@ -477,7 +478,7 @@ TEST(BenchStop, TheRunUnderWayEndsAndIsNotRecorded) {
   const auto kept = read_runs(runs.string());
   ASSERT_EQ(kept.size(), 1u);
   EXPECT_EQ(kept[0].seed, 1u);
-  EXPECT_EQ(kept[0].evaluations, 150000);  // the completed run, whole
+  EXPECT_EQ(kept[0].evaluations, budget);  // the completed run, whole
   EXPECT_FALSE(fs::exists(dir / "summary.md"));
   // The second run was stopped, not waited for: the bench returned in a
   // small part of the time one run takes.

@@ -245,8 +245,10 @@ TEST(BenchFolderLock, OneWriterAtATime) {
   // A second bench while the first runs (it has recorded a run and has
   // more to do): refused; the first completes, every run recorded once.
   const fs::path both = fresh("lock-both");
-  const std::string args = "bench --scenarios paper-free --solvers ga --seeds 30 --budget 16200 --jobs 1 --out " +
-                           both.string() + " --resume";
+  // (About 3 s of runs whatever the build: a sanitizer's slows them 10x.)
+  const std::string budget = std::to_string(static_cast<long>(16200 / time_scale()));
+  const std::string args = "bench --scenarios paper-free --solvers ga --seeds 30 --budget " + budget +
+                           " --jobs 1 --out " + both.string() + " --resume";
   CmdRun first;
   std::thread t([&] { first = run_armplan(args); });
   while (!fs::exists(both / "runs.jsonl") || bench::read_runs((both / "runs.jsonl").string()).empty())
