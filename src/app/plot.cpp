@@ -1,7 +1,8 @@
 #include "app/plot.hpp"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -111,7 +112,9 @@ std::string find_gnuplot() {
 
 // Runs the scripts in one gnuplot process (each starts with reset), started
 // without a shell: its argument vector is the script names, its working
-// folder the figures' folder, its stderr a file read back for the error.
+// folder the figures' folder, its stderr a file read back for the error. It
+// dies with this process (PR_SET_PDEATHSIG): a killed plot leaves no
+// gnuplot writing into its staging folder after it.
 void run_gnuplot(const fs::path& rel, const std::vector<std::string>& scripts) {
   const fs::path dir = fs::absolute(rel);
   const fs::path err = dir / ".gnuplot-stderr.txt";
@@ -122,15 +125,17 @@ void run_gnuplot(const fs::path& rel, const std::vector<std::string>& scripts) {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addchdir_np(&fa, dir.c_str());
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error("cannot start gnuplot: " + std::string(std::strerror(rc)));
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot start gnuplot: " + std::string(std::strerror(errno)));
+  if (pid == 0) {  // only async-signal-safe calls until exec
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) _exit(127);
+    if (::chdir(dir.c_str()) != 0) _exit(127);
+    const int out = ::open("/dev/null", O_WRONLY), e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (out < 0 || e < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(e, STDERR_FILENO) < 0) _exit(127);
+    ::execve(exe.c_str(), argv.data(), environ);
+    _exit(127);
+  }
   int st = 0;
   while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
   }
