@@ -1,12 +1,9 @@
 // The bench's outputs: summary.md, summary.csv, summary.json, runs.csv,
 // ecdf.csv, convergence.csv, each from the aggregates.
-#include <signal.h>
 #include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -52,17 +49,8 @@ void write_atomic(const fs::path& path, const std::string& text) {
   // writer left is removed first.
   std::string stem(".");
   stem.append(path.filename().string()).append(".tmp-");
+  remove_leftovers_of_dead_writers(path.parent_path(), stem);
   std::error_code ec;
-  for (fs::directory_iterator it(path.parent_path().empty() ? "." : path.parent_path(), ec), end;
-       !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.rfind(stem, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + stem.size(), nullptr, 10);
-    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
-      std::error_code rm;
-      fs::remove(it->path(), rm);
-    }
-  }
   const fs::path tmp = path.parent_path() / std::string(stem).append(std::to_string(::getpid()));
   try {
     write_file_synced(tmp, text);  // a full disk shows here

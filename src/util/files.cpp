@@ -1,6 +1,7 @@
 #include "util/files.hpp"
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "armplan/core/input_error.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -90,6 +92,20 @@ std::optional<std::string> read_optional_input(const std::filesystem::path& path
     throw InputError(name + " is " + kind + ", not a regular file");
   }
   return read_input_file(path, what, max_bytes);
+}
+
+void remove_leftovers_of_dead_writers(const std::filesystem::path& dir, const std::string& prefix) {
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir.empty() ? "." : dir, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code rm;
+      std::filesystem::remove_all(it->path(), rm);
+    }
+  }
 }
 
 FolderLock::FolderLock(const std::filesystem::path& dir, const std::string& option) {

@@ -35,6 +35,11 @@ std::string read_input_file(const std::filesystem::path& path, const std::string
 std::optional<std::string> read_optional_input(const std::filesystem::path& path,
                                                const std::string& what, std::uintmax_t max_bytes);
 
+// Removes what writers that were killed left in `dir`: each entry whose name
+// is `prefix` then a pid of a process that no longer runs (a file or a
+// folder). Errors are ignored.
+void remove_leftovers_of_dead_writers(const std::filesystem::path& dir, const std::string& prefix);
+
 // Size limits of a bench folder's files when read: its records, and the
 // small files beside them (configuration, references, weights, events).
 inline constexpr std::uintmax_t kMaxRunsBytes = std::uintmax_t{1} << 30;       // 1 GiB

@@ -1,7 +1,6 @@
 #include "util/outputs.hpp"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -44,20 +43,6 @@ std::set<std::string> manifest_files(const fs::path& dir) {
     if (tab != std::string::npos) out.insert(line.substr(tab + 1));
   }
   return out;
-}
-
-// Staging folders of writers that are no longer running (a kill).
-void remove_stale_staging(const fs::path& dir) {
-  std::error_code ec;
-  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    if (name.rfind(kStagingPrefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + std::strlen(kStagingPrefix), nullptr, 10);
-    if (pid > 0 && pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
-      std::error_code rm;
-      fs::remove_all(it->path(), rm);
-    }
-  }
 }
 
 void sync_file(const fs::path& p) {
@@ -108,7 +93,7 @@ StagedOutputs::StagedOutputs(fs::path dir, std::string option, std::string comma
     if (ec) throw InputError(name + ": cannot create the folder (" + ec.message() + ")");
     created_ = true;
   }
-  remove_stale_staging(dir_);
+  remove_leftovers_of_dead_writers(dir_, kStagingPrefix);
   std::string tmpl = (dir_ / (kStagingPrefix + std::to_string(::getpid()) + "-XXXXXX")).string();
   if (!::mkdtemp(tmpl.data())) {
     const std::string why = std::strerror(errno);

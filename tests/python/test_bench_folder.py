@@ -147,10 +147,13 @@ def test_hostile_names_round_trip_through_csv_svg_and_html(tmp_path):
     svgs = sorted(figures.glob("*.svg"))
     for svg in svgs:
         ET.parse(svg)  # well-formed XML, whatever the names
-    for scenario in scenarios:
-        # Each scenario's ECDF data names its own solvers once per block.
-        own = [d for d in figures.glob("ecdf_*.dat") if not d.name.startswith("ecdf_agg_")]
-        assert len(own) == len(scenarios)
+    # Each scenario's figures are its own: one ECDF data file per scenario
+    # (`col a` and `col_a` once shared one), titled with its own name.
+    own = [d for d in figures.glob("ecdf_*.dat") if not d.name.startswith("ecdf_agg_")]
+    assert len(own) == len(scenarios)
+    texts = " | ".join("".join(ET.parse(svg).getroot().itertext()) for svg in svgs)
+    for scenario in scenarios:  # a newline in a title is drawn as a space
+        assert "runtime ECDF on " + scenario.replace("\n", " ") in texts, scenario
     report = tmp_path / "report.html"
     r = subprocess.run([EXE, "report", str(out), "--out", str(report)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
